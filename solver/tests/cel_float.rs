@@ -9,8 +9,8 @@
 //! full oscillation (between the last two maxima) of 1.2 s, which removes the oscillation,
 //! or over the last 0.2 s once the heave has died out.
 //!
-//! Both couplings run: the split stencil (`CouplingParams::with_split_stencil`) to the
-//! reference's 5 %, the default single spring with s = 0.9 bounded at 0.2 R ([`tolerance`]).
+//! Both couplings run: the default split stencil to the reference's 5 %, the single-spring
+//! option (`CouplingParams::with_single_spring`) with s = 0.9 bounded at 0.2 R ([`tolerance`]).
 //! The ignored `held_sphere_buoyancy_curve` is the diagnosis behind it (README, "The coupled
 //! impact (CEL): status").
 //!
@@ -30,14 +30,22 @@ const LOWERING_SPEED: f64 = 0.1;
 /// Height of the release above the Archimedes position, over R (-).
 const RELEASE_HEIGHT: f64 = 0.2;
 
-/// The coupled simulation of `s`, with the split-stencil coupling when `split`
-/// ([`ricochet_solver::coupling::CouplingParams::with_split_stencil`]).
+/// The coupled simulation of `s`: the default split-stencil coupling when `split`, else the
+/// single spring ([`ricochet_solver::coupling::CouplingParams::with_single_spring`]);
+/// FLOAT_OFFSET overrides the stencil offset (cells).
 fn simulation(s: &Scenario, split: bool) -> CelSimulation {
     s.validate().unwrap();
     let s = s.effective();
     let mut model: CelModel = setup::build(&s).unwrap();
-    if split {
-        let params = model.coupling.params().with_split_stencil();
+    let offset = std::env::var("FLOAT_OFFSET").ok().and_then(|v| v.parse().ok());
+    if !split || offset.is_some() {
+        let mut params = *model.coupling.params();
+        if !split {
+            params = params.with_single_spring();
+        }
+        if let Some(v) = offset {
+            params.sample_offset = v;
+        }
         let n = model.coupling.points().per_edge();
         model.coupling = Coupling::new(&model.body, n, params);
     }

@@ -98,9 +98,9 @@ fn slam(cells_per_radius: usize, sound_speed: f64) -> Vec<(f64, f64)> {
         spec.damping_ratio = v;
     }
     let mut params = CouplingParams::from_spec(&spec, RHO, sound_speed, h);
-    // SLAM_SPLIT=1: the split-stencil coupling (its entry peak is measured, not asserted).
-    if env("SLAM_SPLIT").is_some_and(|v| v != 0.0) {
-        params = params.with_split_stencil();
+    // SLAM_SINGLE=1: the single-spring coupling option (its entry peak is measured, not asserted).
+    if env("SLAM_SINGLE").is_some_and(|v| v != 0.0) {
+        params = params.with_single_spring();
     }
     if let Some(v) = env("SLAM_OFFSET") {
         params.sample_offset = v;

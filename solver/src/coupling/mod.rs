@@ -20,7 +20,7 @@
 //!    water's impulse and the sphere's are opposite to round-off (a force component with no
 //!    wet face in its stencil is applied to neither and counted as unapplied).
 //!
-//! *Split stencil* ([`CouplingParams::split_stencil`], off by default). With one spring per
+//! *Split stencil* ([`CouplingParams::split_stencil`], the default). With one spring per
 //! point the penetration follows one weighted mean of the stencil's face velocities, so a flow
 //! that moves the faces in front of the surface inwards and those behind it outwards is
 //! invisible to it. Under a held sphere this is what happens: the exterior face below a bottom
@@ -36,11 +36,32 @@
 //! half's share of the stencil, weighted by the normal's components), lambda_back = 1 -
 //! lambda_front; a half with no face on an axis reads and pushes that axis's whole stencil.
 //! When all faces move together d_front = d_back and the force is k d, as with one spring.
-//! Each spring's power is f_h r_h, so the interface work stays exact per half. The split
-//! takes q on the surface (offset 0). Measured: floating s = 0.5 / 0.9 within 4.0 / 2.5 % of R
-//! of Archimedes at R/4 (single spring: 2.7 / 15-17 %), leakage 1e-12-3e-5 of V (single:
-//! 2-3e-3); but the slamming entry peak rises to 1.43 at R/24 (single: 1.21; tolerance
-//! 1.06 +- 0.2), so it is not the default yet.
+//! Each spring's power is f_h r_h, so the interface work stays exact per half. The single
+//! spring remains an option ([`CouplingParams::with_single_spring`], scenario
+//! `coupling.split_stencil = false`, offset -0.1).
+//!
+//! *Stencil offset* ([`CouplingParams::sample_offset`], delta = -0.25 cell by default). The
+//! offset sets where along the normal the water's velocity is matched to the solid's; the
+//! stencil's faces are mass-weighted, so the matching point sits outward of q by up to the
+//! cut cell's missing water. Measured (`cel_slam` with `SLAM_CPR`, `SLAM_OFFSET`,
+//! `SLAM_SPLIT`; `cel_float` with `FLOAT_OFFSET`; session 4):
+//!
+//! | coupling | slamming peak C at R/6, R/12, R/24 (1.06 +- 0.2) | float error s = 0.5 / 0.9 at R/4 (5 %) |
+//! | --- | --- | --- |
+//! | single spring, delta = -0.1 | 1.98, 1.43, 1.21 | 2.7 / 15-17 % of R |
+//! | single spring, delta = -0.5 | 1.29, 1.08, 1.05 | 17.6 / 596 % (it sinks: infiltration) |
+//! | split, delta = 0 | -, -, 1.43 | 4.0 / 2.5 % |
+//! | split, delta = -0.25 (default) | -, 1.48, 1.23 | 0.9 / 2.5 % |
+//! | split, delta = -0.3 / -0.35 | -, 1.40 / 1.31, 1.19 / 1.14 | 1.5 / 21.6 %, 6.2 / 31.1 % |
+//! | split, delta = -0.5 | -, 1.12, 1.05 | 5.0 / 143 % |
+//!
+//! A more inward offset matches the velocity nearer the surface and removes the coarse-grid
+//! excess of the entry force, but below -0.25 the outside face's weight can fall to zero when
+//! the surface crosses a cell centre (at -0.5 the face just outside gets weight 0 there), and
+//! the water creeps in unseen under a floating sphere. -0.25 is the most inward offset that
+//! floats both spheres within the reference's 5 %; its slamming peak is inside the tolerance
+//! at R/24 (the CI resolution), not at R/12: the entry force at coarse grids stays high
+//! (README, "The coupled impact (CEL): status").
 //!
 //! Stable step: each wet point's damped spring between its solid mass and the water mass
 //! it pushes; [`Coupling::stable_dt`] is 0.9 of the smallest.
@@ -85,21 +106,23 @@ pub struct CouplingParams {
     /// Fraction of the smallest point stable step used (-).
     pub dt_safety: f64,
     /// Split each point's stencil into the faces in front of the surface and those behind
-    /// it, one penalty spring each (module docs, "Split stencil"); off: one spring on the
-    /// whole stencil.
+    /// it, one penalty spring each (module docs, "Split stencil"; the default); off: one
+    /// spring on the whole stencil.
     pub split_stencil: bool,
 }
 
 impl CouplingParams {
-    /// Stencil offset of the single-spring scheme (a tenth of a cell inside the surface);
-    /// the split scheme takes its stencil on the surface ([`Self::with_split_stencil`]).
-    pub const DEFAULT_SAMPLE_OFFSET: f64 = -0.1;
+    /// Stencil offset of the default (split) scheme: a quarter of a cell inside the surface
+    /// (module docs, "Stencil offset").
+    pub const DEFAULT_SAMPLE_OFFSET: f64 = -0.25;
+    /// Stencil offset of the single-spring scheme (a tenth of a cell inside the surface).
+    pub const SINGLE_SPRING_SAMPLE_OFFSET: f64 = -0.1;
 
-    /// These parameters with the split stencil (front and back springs) sampled on the
-    /// surface itself (offset 0).
-    pub fn with_split_stencil(mut self) -> Self {
-        self.split_stencil = true;
-        self.sample_offset = 0.0;
+    /// These parameters with one spring per point on the whole stencil, sampled a tenth of a
+    /// cell inside the surface (the coupling before the split became the default).
+    pub fn with_single_spring(mut self) -> Self {
+        self.split_stencil = false;
+        self.sample_offset = Self::SINGLE_SPRING_SAMPLE_OFFSET;
         self
     }
 
@@ -114,11 +137,11 @@ impl CouplingParams {
                 damping_ratio: spec.damping_ratio,
             },
             tangential: TangentialLaw::from_spec(spec.friction),
-            sample_offset: Self::DEFAULT_SAMPLE_OFFSET,
-            wet_on: 0.35,
-            wet_off: 0.1,
+            sample_offset: spec.sample_offset,
+            wet_on: spec.wet_on,
+            wet_off: spec.wet_off,
             dt_safety: 0.9,
-            split_stencil: false,
+            split_stencil: spec.split_stencil,
         }
     }
 }

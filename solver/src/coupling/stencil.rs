@@ -21,8 +21,8 @@
 //!   step.
 //!
 //! The stencil point is q = p + delta n, p on the surface and n the outward normal, with
-//! delta = -0.1 cell by default (a tenth of a cell inside the surface: the offset whose held
-//! buoyancy converges, README "The coupled impact (CEL): status"; 0 with the split stencil).
+//! delta = -0.25 cell by default (a quarter of a cell inside the surface; -0.1 with the single
+//! spring; why: the `coupling` module docs, "Stencil offset").
 //! Along the normal the stencil then reaches the face between the last water cell and the
 //! cell cut by the surface, and the one behind it ([`super::CouplingParams::sample_offset`]).
 //!

@@ -26,11 +26,12 @@ use crate::material::{Elastomer, HyperelasticLaw, NeoHookean, Ogden, PronySeries
 /// (`rom-closure-2`: calibrated against the 6 mm CEL, [`crate::rom::RomClosure`]), so ROM
 /// results of the earlier closure are not reused either, and of the sphere's default element
 /// (`element-2`: selective-reduced with distortion control, [`crate::fem`]), so CEL results of
-/// the one-point element are not reused.
+/// the one-point element are not reused, and of the default coupling (`coupling-2`: the split
+/// stencil sampled a quarter cell inside, [`crate::coupling`]).
 pub const SOLVER_VERSION: &str = concat!(
     "ricochet-solver ",
     env!("CARGO_PKG_VERSION"),
-    " metrics-2 rom-closure-2 element-2"
+    " metrics-2 rom-closure-2 element-2 coupling-2"
 );
 
 /// Which impact model runs the scenario.
@@ -304,6 +305,16 @@ pub struct CouplingSpec {
     /// Coupling points per face edge (n x n points per face, at least 2 where a face is
     /// coarser than a cell).
     pub points_per_edge: usize,
+    /// Water fraction at a coupling point that makes it wet (-): `coupling` module docs.
+    pub wet_on: f64,
+    /// Water fraction below which a wet point dries (-), at most `wet_on`.
+    pub wet_off: f64,
+    /// Offset of each point's water stencil along the outward normal, in cells (-);
+    /// negative is inside the sphere.
+    pub sample_offset: f64,
+    /// Split each point's stencil into the faces in front of the surface and those behind,
+    /// one penalty spring each (`coupling` module docs, "Split stencil").
+    pub split_stencil: bool,
 }
 
 impl Default for CouplingSpec {
@@ -313,6 +324,10 @@ impl Default for CouplingSpec {
             penalty_factor: 0.1,
             damping_ratio: 0.5,
             points_per_edge: 2,
+            wet_on: 0.35,
+            wet_off: 0.1,
+            sample_offset: crate::coupling::CouplingParams::DEFAULT_SAMPLE_OFFSET,
+            split_stencil: true,
         }
     }
 }
@@ -488,6 +503,9 @@ impl Scenario {
         check_range("coupling.penalty_factor", c.penalty_factor, 1e-4, 10.0)?;
         check_range("coupling.damping_ratio", c.damping_ratio, 0.0, 2.0)?;
         check_range("coupling.points_per_edge", c.points_per_edge as f64, 1.0, 8.0)?;
+        check_range("coupling.wet_on", c.wet_on, 0.01, 0.99)?;
+        check_range("coupling.wet_off", c.wet_off, 0.0, c.wet_on)?;
+        check_range("coupling.sample_offset", c.sample_offset, -1.0, 1.0)?;
         if let Friction::Coulomb { mu } = c.friction {
             check_range("coupling.friction.mu", mu, 0.0, 10.0)?;
         }
