@@ -77,6 +77,35 @@ fn checksum(f: &Fluid) -> u64 {
     h
 }
 
+/// FNV-1a hash of the bits of the books ([`ricochet_solver::fluid::FluidLedger`]): viscous
+/// dissipation, side mass in and out, flushed mass, energies, momentum, largest speed. The
+/// running sums depend on the order of the additions, so this checks that an optimisation
+/// keeps that order too.
+fn books_checksum(f: &Fluid) -> u64 {
+    let l = f.ledger();
+    let vals = [
+        l.water_mass,
+        l.kinetic_energy,
+        l.compression_energy,
+        l.potential_energy,
+        l.viscous_dissipation,
+        l.boundary_mass_out,
+        l.boundary_mass_in,
+        l.mass_flushed,
+        l.max_speed,
+        l.momentum[0],
+        l.momentum[1],
+        l.momentum[2],
+    ];
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for v in vals {
+        for b in v.to_bits().to_le_bytes() {
+            h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    h
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with('-')).collect();
     let nums: Vec<usize> = args.iter().filter_map(|a| a.parse().ok()).collect();
@@ -121,4 +150,5 @@ fn main() {
         steps + 10,
         checksum(&f1)
     );
+    println!("  checksum of the books: {:016x}", books_checksum(&f1));
 }

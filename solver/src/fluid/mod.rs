@@ -160,8 +160,7 @@ impl Fluid {
             rho: vec![eos.rho0; nc],
             state: vec![state::VOID; nc],
             p_ref: vec![0.0; nc],
-            scale: vec![1.0; nc],
-            srho: vec![0.0; nc],
+            limit: vec![[1.0, 0.0]; nc],
             vel: Axis::ALL.map(f64s),
             vel_tmp: Axis::ALL.map(f64s),
             fext: Axis::ALL.map(f64s),
@@ -344,8 +343,7 @@ impl Fluid {
             rho,
             state,
             p_ref,
-            scale,
-            srho,
+            limit,
             vel,
             vel_tmp,
             fext,
@@ -495,26 +493,17 @@ impl Fluid {
         {
             let frac_ro: &[f64] = frac;
             let rho_ro: &[f64] = rho;
-            let body = |(c, (s, sr)): (usize, (&mut [f64], &mut [f64]))| {
-                transport::scale_chunk(&cinp, frac_ro, rho_ro, c * ROWS_PER_CHUNK, s, sr)
+            let body = |(c, l): (usize, &mut [[f64; 2]])| {
+                transport::scale_chunk(&cinp, frac_ro, rho_ro, c * ROWS_PER_CHUNK, l)
             };
             if parallel {
-                scale
-                    .par_chunks_mut(len)
-                    .zip(srho.par_chunks_mut(len))
-                    .enumerate()
-                    .for_each(body);
+                limit.par_chunks_mut(len).enumerate().for_each(body);
             } else {
-                scale
-                    .chunks_mut(len)
-                    .zip(srho.chunks_mut(len))
-                    .enumerate()
-                    .for_each(body);
+                limit.chunks_mut(len).enumerate().for_each(body);
             }
         }
         let eos = self.eos;
-        let scale_ro: &[f64] = scale;
-        let srho_ro: &[f64] = srho;
+        let limit_ro: &[[f64; 2]] = limit;
         let upd = &mut self.upd_acc;
         type UpdItem<'b> = (
             usize,
@@ -539,7 +528,7 @@ impl Fluid {
                 pmom: pm,
                 state: s,
             };
-            transport::update_chunk(&cinp, &eos, scale_ro, srho_ro, c * ROWS_PER_CHUNK, out, acc);
+            transport::update_chunk(&cinp, &eos, limit_ro, c * ROWS_PER_CHUNK, out, acc);
         };
         if parallel {
             mass.par_chunks_mut(len)

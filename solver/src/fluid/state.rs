@@ -111,10 +111,9 @@ pub struct Buffers {
     pub state: Vec<u8>,
     /// Reference pressure of the non-reflecting sides (Pa).
     pub p_ref: Vec<f64>,
-    /// Outflow scaling per cell (the positivity limiter), scratch.
-    pub scale: Vec<f64>,
-    /// Outflow scaling times water density per cell (kg/m^3), scratch.
-    pub srho: Vec<f64>,
+    /// Per cell `[s, s rho_w]`: the outflow scaling of the positivity limiter and that times
+    /// the water density (kg/m^3), scratch.
+    pub limit: Vec<[f64; 2]>,
     /// Face velocities (m/s), `vel[axis]`.
     pub vel: [Vec<f64>; 3],
     /// Velocities after the momentum pass, scratch.

@@ -378,45 +378,40 @@ impl CellPassInput<'_> {
     }
 }
 
-/// Outflow scaling `s = min(1, alpha / sum out)` for cells in rows `first_row..`, and
-/// `s rho_w` (kg/m^3), the density factor of the cell's limited outflows.
-pub fn scale_chunk(
-    inp: &CellPassInput,
-    frac: &[f64],
-    rho: &[f64],
-    first_row: usize,
-    scale: &mut [f64],
-    srho: &mut [f64],
-) {
+/// Outflow scaling `s = min(1, alpha / sum out)` for cells in rows `first_row..`, stored with
+/// `s rho_w` (kg/m^3), the density factor of the cell's limited outflows, as the pair
+/// `limit = [s, s rho_w]` (one load gives the update both factors of a donor).
+pub fn scale_chunk(inp: &CellPassInput, frac: &[f64], rho: &[f64], first_row: usize, limit: &mut [[f64; 2]]) {
     let n = inp.n;
-    let rows = scale.len() / n[0];
+    let rows = limit.len() / n[0];
     for r in 0..rows {
         let row = first_row + r;
+        let out = &mut limit[r * n[0]..(r + 1) * n[0]];
+        let rho = &rho[row * n[0]..(row + 1) * n[0]];
         if inp.row_void[row] != 0 {
             // A cell without water sends nothing (its volume fluxes are all 0): s = 1.
-            scale[r * n[0]..(r + 1) * n[0]].fill(1.0);
-            srho[r * n[0]..(r + 1) * n[0]].copy_from_slice(&rho[row * n[0]..(row + 1) * n[0]]);
+            for (l, &rw) in out.iter_mut().zip(rho) {
+                *l = [1.0, rw];
+            }
             continue;
         }
         let rf = inp.row_faces(row % n[1], row / n[1]);
         for i in 0..n[0] {
-            let mut out = 0.0;
+            let mut out_sum = 0.0;
             for a in 0..3 {
                 let lo = rf[a].0 + i;
                 let hi = lo + rf[a].1;
                 let (o_hi, o_lo) = (inp.flux[a][hi], -inp.flux[a][lo]);
-                out += if o_hi > 0.0 { o_hi } else { 0.0 } + if o_lo > 0.0 { o_lo } else { 0.0 };
+                out_sum += if o_hi > 0.0 { o_hi } else { 0.0 } + if o_lo > 0.0 { o_lo } else { 0.0 };
             }
-            let ci = row * n[0] + i;
-            let f = frac[ci];
+            let f = frac[row * n[0] + i];
             // (1 - 8 eps) keeps alpha - sum(s Phi) >= 0 despite rounding in the sum.
-            let sc = if out > f {
-                (f / out) * (1.0 - 8.0 * f64::EPSILON)
+            let sc = if out_sum > f {
+                (f / out_sum) * (1.0 - 8.0 * f64::EPSILON)
             } else {
                 1.0
             };
-            scale[r * n[0] + i] = sc;
-            srho[r * n[0] + i] = sc * rho[ci];
+            out[i] = [sc, sc * rho[i]];
         }
     }
 }
@@ -439,8 +434,7 @@ pub struct UpdateAcc {
 pub fn update_chunk(
     inp: &CellPassInput,
     eos: &Eos,
-    scale: &[f64],
-    srho: &[f64],
+    limit: &[[f64; 2]],
     first_row: usize,
     out: CellChunk,
     acc: &mut UpdateAcc,
@@ -495,8 +489,7 @@ pub fn update_chunk(
             update_interior_row(
                 inp,
                 eos,
-                scale,
-                srho,
+                limit,
                 row,
                 rf,
                 CellChunk {
@@ -516,8 +509,7 @@ pub fn update_chunk(
             let c = [i, c1, c2];
             let ci = row * n[0] + i;
             let local = r * n[0] + i;
-            let s_me = scale[ci];
-            let sr_me = srho[ci];
+            let [s_me, sr_me] = limit[ci];
             let rho_me = rho[local];
             let mut dm = [0.0; 3];
             let mut dv = [0.0; 3];
@@ -535,8 +527,8 @@ pub fn update_chunk(
                     if at_lo {
                         (f_lo, f_lo * inflow_density(inp, a, 0, rho_me))
                     } else {
-                        let d = ci - cs[a];
-                        (f_lo * scale[d], f_lo * srho[d])
+                        let [s, sr] = limit[ci - cs[a]];
+                        (f_lo * s, f_lo * sr)
                     }
                 } else {
                     (f_lo * s_me, f_lo * sr_me)
@@ -545,8 +537,8 @@ pub fn update_chunk(
                     if at_hi {
                         (f_hi, f_hi * inflow_density(inp, a, 1, rho_me))
                     } else {
-                        let d = ci + cs[a];
-                        (f_hi * scale[d], f_hi * srho[d])
+                        let [s, sr] = limit[ci + cs[a]];
+                        (f_hi * s, f_hi * sr)
                     }
                 } else {
                     (f_hi * s_me, f_hi * sr_me)
@@ -594,14 +586,23 @@ pub fn update_chunk(
     }
 }
 
+/// Cells per block of [`update_interior_row`]: its two loops meet in a stack buffer of this
+/// many `[dv, dm]` pairs.
+const UPDATE_BLOCK: usize = 64;
+
 /// [`update_chunk`] for the cells `1..nx-1` of a row none of whose cells touches a side:
 /// every face has a real donor, so no ghost rules and no boundary books.
+///
+/// Blocks of [`UPDATE_BLOCK`] cells go through two loops: [`net_inflow`] (fluxes and limits)
+/// and [`cell_states`] (velocities, old and new cell fields). One loop over all 30 arrays
+/// keeps more addresses than there are registers and reloads them from the stack (about 37
+/// of its 202 instructions per cell); split, each loop's addresses stay in registers. The
+/// arithmetic, and so the result, is the same.
 #[inline]
-fn update_interior_row(
-    inp: &CellPassInput,
+fn update_interior_row<'a>(
+    inp: &CellPassInput<'a>,
     eos: &Eos,
-    scale: &[f64],
-    srho: &[f64],
+    limit: &[[f64; 2]],
     row: usize,
     rf: [(usize, usize); 3],
     out: CellChunk,
@@ -621,102 +622,138 @@ fn update_interior_row(
     let cs = [1, n[0], n[0] * n[1]];
     let c0 = row * n[0] + 1;
     let (c1, c2) = (row % n[1], row / n[1]);
-    // Neighbour offsets; zero beyond a (closed) side.
-    let om = [1, if c1 > 0 { cs[1] } else { 0 }, if c2 > 0 { cs[2] } else { 0 }];
+    // Neighbour offsets along y and z; zero beyond a (closed) side.
+    let om = [if c1 > 0 { cs[1] } else { 0 }, if c2 > 0 { cs[2] } else { 0 }];
     let op = [
-        1,
         if c1 + 1 < n[1] { cs[1] } else { 0 },
         if c2 + 1 < n[2] { cs[2] } else { 0 },
     ];
-    let sc = &scale[c0..c0 + len];
-    let sr = &srho[c0..c0 + len];
-    // Per axis: low-face flux and velocity, high-face flux and velocity, low and high
-    // neighbour's scale and scaled density.
-    let ax = |a: usize| {
-        let lo = rf[a].0 + 1;
-        let hi = lo + rf[a].1;
-        (
-            &inp.flux[a][lo..lo + len],
-            &inp.flux[a][hi..hi + len],
-            &inp.vel[a][lo..lo + len],
-            &inp.vel[a][hi..hi + len],
-            &scale[c0 - om[a]..c0 - om[a] + len],
-            &scale[c0 + op[a]..c0 + op[a] + len],
-            &srho[c0 - om[a]..c0 - om[a] + len],
-            &srho[c0 + op[a]..c0 + op[a] + len],
-        )
-    };
-    let (fx0, fx1, vx0, vx1, sx0, sx1, rx0, rx1) = ax(0);
-    let (fy0, fy1, vy0, vy1, sy0, sy1, ry0, ry1) = ax(1);
-    let (fz0, fz1, vz0, vz1, sz0, sz1, rz0, rz1) = ax(2);
-    // Exactly `len` long, so that indexing by q < len needs no checks.
-    let (fx0, fx1, vx0, vx1) = (&fx0[..len], &fx1[..len], &vx0[..len], &vx1[..len]);
-    let (sx0, sx1, rx0, rx1) = (&sx0[..len], &sx1[..len], &rx0[..len], &rx1[..len]);
-    let (fy0, fy1, vy0, vy1) = (&fy0[..len], &fy1[..len], &vy0[..len], &vy1[..len]);
-    let (sy0, sy1, ry0, ry1) = (&sy0[..len], &sy1[..len], &ry0[..len], &ry1[..len]);
-    let (fz0, fz1, vz0, vz1) = (&fz0[..len], &fz1[..len], &vz0[..len], &vz1[..len]);
-    let (sz0, sz1, rz0, rz1) = (&sz0[..len], &sz1[..len], &rz0[..len], &rz1[..len]);
-    let (mass, frac, rho, pres, pmom, state) = (
-        &mut mass[..len],
-        &mut frac[..len],
-        &mut rho[..len],
-        &mut pres[..len],
-        &mut pmom[..len],
-        &mut state[..len],
-    );
-    let (sc, sr) = (&sc[..len], &sr[..len]);
-    let dt_over_h = inp.dt_over_h;
-    let q_coeff = inp.q_coeff;
-    let h = inp.h;
+    let (fl, vl) = (inp.flux, inp.vel);
     let mut first_bad = None;
-    let mass_flush = inp.mass_flush;
     let mut flushed = 0.0;
-    // Limited volume and mass fluxes through the low (`lo`) and high face of one axis:
-    // the donor's scale and scaled density multiply the raw flux.
-    #[inline(always)]
-    fn axis_terms(
-        f_lo: f64,
-        f_hi: f64,
-        s_lo: f64,
-        s_hi: f64,
-        r_lo: f64,
-        r_hi: f64,
-        s_me: f64,
-        sr_me: f64,
-    ) -> (f64, f64) {
-        let (v_lo, m_lo) = if f_lo > 0.0 {
-            (f_lo * s_lo, f_lo * r_lo)
-        } else {
-            (f_lo * s_me, f_lo * sr_me)
+    let mut s = 0;
+    while s < len {
+        let b = (len - s).min(UPDATE_BLOCK);
+        // First cell of the block, and the low face of that cell along each axis; the high
+        // face is `rf[a].1` further (x: the next one, so the x arrays are one window each).
+        let c = c0 + s;
+        let lo = [rf[0].0 + 1 + s, rf[1].0 + 1 + s, rf[2].0 + 1 + s];
+        let (hy, hz) = (lo[1] + rf[1].1, lo[2] + rf[2].1);
+        let faces = |f: [&'a [f64]; 3]| -> [&'a [f64]; 5] {
+            [
+                &f[0][lo[0]..lo[0] + b + 1],
+                &f[1][lo[1]..lo[1] + b],
+                &f[1][hy..hy + b],
+                &f[2][lo[2]..lo[2] + b],
+                &f[2][hz..hz + b],
+            ]
         };
-        let (v_hi, m_hi) = if f_hi < 0.0 {
-            (f_hi * s_hi, f_hi * r_hi)
-        } else {
-            (f_hi * s_me, f_hi * sr_me)
+        let mut dvm = [[0.0; 2]; UPDATE_BLOCK];
+        let dvm = &mut dvm[..b];
+        let lims = [
+            &limit[c - 1..c + b + 1],
+            &limit[c - om[0]..c - om[0] + b],
+            &limit[c + op[0]..c + op[0] + b],
+            &limit[c - om[1]..c - om[1] + b],
+            &limit[c + op[1]..c + op[1] + b],
+        ];
+        net_inflow(faces(fl), lims, volume, dvm);
+        let cells = CellChunk {
+            mass: &mut mass[s..s + b],
+            frac: &mut frac[s..s + b],
+            rho: &mut rho[s..s + b],
+            pres: &mut pres[s..s + b],
+            pmom: &mut pmom[s..s + b],
+            state: &mut state[s..s + b],
         };
-        (v_lo - v_hi, m_lo - m_hi)
+        cell_states(inp, eos, dvm, faces(vl), cells, c, &mut first_bad, &mut flushed);
+        s += b;
     }
-    for q in 0..len {
-        let (s_me, sr_me) = (sc[q], sr[q]);
-        let (dvx, dmx) = axis_terms(fx0[q], fx1[q], sx0[q], sx1[q], rx0[q], rx1[q], s_me, sr_me);
-        let (dvy, dmy) = axis_terms(fy0[q], fy1[q], sy0[q], sy1[q], ry0[q], ry1[q], s_me, sr_me);
-        let (dvz, dmz) = axis_terms(fz0[q], fz1[q], sz0[q], sz1[q], rz0[q], rz1[q], s_me, sr_me);
-        let mut div = vx1[q] - vx0[q];
-        div += vy1[q] - vy0[q];
-        div += vz1[q] - vz0[q];
+    if acc.nonfinite.is_none() {
+        acc.nonfinite = first_bad;
+    }
+    acc.flushed += flushed;
+}
+
+/// Net limited inflow `[dv, dm]` into each cell of a block of `b = dvm.len()` consecutive
+/// interior cells: `dv = sum_a (Phi_lo,a - Phi_hi,a)` (volume, fraction of `h^3`) and
+/// `dm = sum_a (Phi_lo,a rho_lo,a - Phi_hi,a rho_hi,a) h^3` (kg), each raw flux scaled by its
+/// donor's `limit = [s, s rho_w]` (the cell's own for outflow, the neighbour's for inflow).
+///
+/// `f`: raw fluxes through the x faces (`b + 1`, cell q between faces q and q + 1), the low
+/// and high y faces, the low and high z faces (`b` each). `l`: limits of the x window
+/// (`b + 2`, cell q at q + 1) and of the low and high y and z neighbours (`b` each).
+#[inline]
+fn net_inflow(f: [&[f64]; 5], l: [&[[f64; 2]]; 5], volume: f64, dvm: &mut [[f64; 2]]) {
+    let b = dvm.len();
+    let (fx, fy0, fy1, fz0, fz1) = (&f[0][..b + 1], &f[1][..b], &f[2][..b], &f[3][..b], &f[4][..b]);
+    let (lx, ly0, ly1, lz0, lz1) = (&l[0][..b + 2], &l[1][..b], &l[2][..b], &l[3][..b], &l[4][..b]);
+    // Limited volume and mass fluxes through the low and high face of one axis: the
+    // donor's scale and scaled density multiply the raw flux.
+    #[inline(always)]
+    fn axis_terms(f_lo: f64, f_hi: f64, l_lo: [f64; 2], l_hi: [f64; 2], l_me: [f64; 2]) -> (f64, f64) {
+        let d_lo = if f_lo > 0.0 { l_lo } else { l_me };
+        let d_hi = if f_hi < 0.0 { l_hi } else { l_me };
+        (f_lo * d_lo[0] - f_hi * d_hi[0], f_lo * d_lo[1] - f_hi * d_hi[1])
+    }
+    for q in 0..b {
+        let me = lx[q + 1];
+        let (dvx, dmx) = axis_terms(fx[q], fx[q + 1], lx[q], lx[q + 2], me);
+        let (dvy, dmy) = axis_terms(fy0[q], fy1[q], ly0[q], ly1[q], me);
+        let (dvz, dmz) = axis_terms(fz0[q], fz1[q], lz0[q], lz1[q], me);
         let mut dv = dvx;
         dv += dvy;
         dv += dvz;
         let mut dm = dmx * volume;
         dm += dmy * volume;
         dm += dmz * volume;
+        dvm[q] = [dv, dm];
+    }
+}
+
+/// New mass, volume fraction, EOS state and momentum pressure of a block of interior cells
+/// from their net inflow `dvm` ([`net_inflow`]) and the final face velocities `v` (same
+/// layout as the fluxes there): `M' = M + dm`, `alpha' = alpha (1 + dt div u) + dv`,
+/// round-off masses flushed, then [`classify`] and `pmom = max(0, p + alpha q)`, with
+/// `q = -b1 rho_w c h div u` (Pa). `c_first`: the index of the block's first cell, for the
+/// error report.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn cell_states(
+    inp: &CellPassInput,
+    eos: &Eos,
+    dvm: &[[f64; 2]],
+    v: [&[f64]; 5],
+    out: CellChunk,
+    c_first: usize,
+    first_bad: &mut Option<usize>,
+    flushed: &mut f64,
+) {
+    let b = dvm.len();
+    let (vx, vy0, vy1, vz0, vz1) = (&v[0][..b + 1], &v[1][..b], &v[2][..b], &v[3][..b], &v[4][..b]);
+    let (mass, frac, rho, pres, pmom, state) = (
+        &mut out.mass[..b],
+        &mut out.frac[..b],
+        &mut out.rho[..b],
+        &mut out.pres[..b],
+        &mut out.pmom[..b],
+        &mut out.state[..b],
+    );
+    let volume = inp.h * inp.h * inp.h;
+    let (dt_over_h, q_coeff, h, mass_flush) = (inp.dt_over_h, inp.q_coeff, inp.h, inp.mass_flush);
+    let mut fl = *flushed;
+    for q in 0..b {
+        let mut div = vx[q + 1] - vx[q];
+        div += vy1[q] - vy0[q];
+        div += vz1[q] - vz0[q];
+        let [dv, dm] = dvm[q];
         let mut m = mass[q] + dm;
         if !m.is_finite() && first_bad.is_none() {
-            first_bad = Some(c0 + q);
+            *first_bad = Some(c_first + q);
         }
         let mut alpha = frac[q] * (1.0 + dt_over_h * div) + dv;
         if m < mass_flush {
-            flushed += m;
+            fl += m;
             m = 0.0;
             alpha = 0.0;
         }
@@ -730,10 +767,7 @@ fn update_interior_row(
         pmom[q] = if st != VOID && pm > 0.0 { pm } else { 0.0 };
         state[q] = st;
     }
-    if acc.nonfinite.is_none() {
-        acc.nonfinite = first_bad;
-    }
-    acc.flushed += flushed;
+    *flushed = fl;
 }
 
 /// Density of water entering through side `side` of axis `a` into a cell of water density
