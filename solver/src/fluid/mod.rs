@@ -161,6 +161,8 @@ impl Fluid {
             state: vec![state::VOID; nc],
             p_ref: vec![0.0; nc],
             limit: vec![[1.0, 0.0]; nc],
+            inflow: vec![[0.0, 0.0]; nc],
+            ghost: vec![[0.0, 0.0]; 4 * grid.n[0] * (grid.n[1] * grid.n[2]).div_ceil(ROWS_PER_CHUNK)],
             vel: Axis::ALL.map(f64s),
             vel_tmp: Axis::ALL.map(f64s),
             fext: Axis::ALL.map(f64s),
@@ -344,6 +346,8 @@ impl Fluid {
             state,
             p_ref,
             limit,
+            inflow,
+            ghost,
             vel,
             vel_tmp,
             fext,
@@ -515,10 +519,10 @@ impl Fluid {
                     ),
                     &'b mut [u8],
                 ),
-                &'b mut UpdateAcc,
+                ((&'b mut [[f64; 2]], &'b mut [[f64; 2]]), &'b mut UpdateAcc),
             ),
         );
-        let body = |(c, ((((((m, f), r), p), pm), s), acc)): UpdItem| {
+        let body = |(c, ((((((m, f), r), p), pm), s), ((inflow, ghost), acc))): UpdItem| {
             *acc = UpdateAcc::default();
             let out = CellChunk {
                 mass: m,
@@ -527,6 +531,8 @@ impl Fluid {
                 pres: p,
                 pmom: pm,
                 state: s,
+                inflow,
+                ghost,
             };
             transport::update_chunk(&cinp, &eos, limit_ro, c * ROWS_PER_CHUNK, out, acc);
         };
@@ -537,7 +543,12 @@ impl Fluid {
                 .zip(pres.par_chunks_mut(len))
                 .zip(pmom.par_chunks_mut(len))
                 .zip(state.par_chunks_mut(len))
-                .zip(upd.par_iter_mut())
+                .zip(
+                    inflow
+                        .par_chunks_mut(len)
+                        .zip(ghost.par_chunks_mut(4 * row))
+                        .zip(upd.par_iter_mut()),
+                )
                 .enumerate()
                 .for_each(body);
         } else {
@@ -547,7 +558,12 @@ impl Fluid {
                 .zip(pres.chunks_mut(len))
                 .zip(pmom.chunks_mut(len))
                 .zip(state.chunks_mut(len))
-                .zip(upd.iter_mut())
+                .zip(
+                    inflow
+                        .chunks_mut(len)
+                        .zip(ghost.chunks_mut(4 * row))
+                        .zip(upd.iter_mut()),
+                )
                 .enumerate()
                 .for_each(body);
         }

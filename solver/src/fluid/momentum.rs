@@ -389,54 +389,45 @@ fn interior_row<'a, const D: usize>(
     let h2 = prm.h * prm.h;
     let g = prm.gravity[D];
     let visc_k = prm.nu * inv_h * inv_h;
-    // Re-slice everything to its exact length so the loop runs without bounds checks.
-    let (ux, mlw, plw, mr, pr) = (&ux[..len + 2], &mlw[..len + 1], &plw[..len + 1], &mr[..len], &pr[..len]);
+    // Every array re-sliced to exactly `len` values, the windows as shifted slices of one
+    // another (index q, not q + 1 or q + 2, whose overflow the compiler would check), so the
+    // loop runs without bounds checks and the shifted slices share one base register.
+    let (u_m, u_c, u_p) = (&ux[..len], &ux[1..len + 1], &ux[2..len + 2]);
+    let (ml, pl) = (&mlw[..len], &plw[..len]);
+    let (mr, pr) = if D == 0 {
+        (&mlw[1..len + 1], &plw[1..len + 1])
+    } else {
+        (&mr[..len], &pr[..len])
+    };
     let (um1, um2, up1, up2) = (&um1[..len], &um2[..len], &up1[..len], &up2[..len]);
-    let win = |b: usize| D == 0 || b == 0;
-    let cut = |t: [&'a [f64]; 4], b: usize| {
-        if win(b) {
-            [&t[0][..len + 1], &t[1][..len + 1], &t[2][..len + 1], &t[3][..len + 1]]
+    // The four transverse values (t0, t1, t2, t3) of each face, as four slices.
+    let cut = |t: [&'a [f64]; 4], b: usize| -> [&'a [f64]; 4] {
+        if D == 0 {
+            [&t[0][..len], &t[1][..len], &t[0][1..len + 1], &t[1][1..len + 1]]
+        } else if b == 0 {
+            [&t[0][..len], &t[0][1..len + 1], &t[1][..len], &t[1][1..len + 1]]
         } else {
             [&t[0][..len], &t[1][..len], &t[2][..len], &t[3][..len]]
         }
     };
     let t1 = cut(t1, b1);
     let t2 = cut(t2, b2);
-    // The four transverse values at face q, in the order (t0, t1, t2, t3).
-    #[inline(always)]
-    fn four<const D: usize>(t: &[&[f64]; 4], b: usize, q: usize) -> [f64; 4] {
-        if D == 0 {
-            [t[0][q], t[1][q], t[0][q + 1], t[1][q + 1]]
-        } else if b == 0 {
-            [t[0][q], t[0][q + 1], t[1][q], t[1][q + 1]]
-        } else {
-            [t[0][q], t[1][q], t[2][q], t[3][q]]
-        }
-    }
     let out = &mut out[..len];
     let cls = &mut cls[..len];
     let m_tiny = prm.m_tiny;
     let mut visc_sum = 0.0;
     for q in 0..len {
-        let u = ux[q + 1];
-        let (ml, pl) = (mlw[q], plw[q]);
-        let (mr, pr) = if D == 0 {
-            (mlw[q + 1], plw[q + 1])
-        } else {
-            (mr[q], pr[q])
-        };
-        let m_f = 0.5 * (ml + mr);
+        let u = u_c[q];
+        let m_f = 0.5 * (ml[q] + mr[q]);
         let dry = m_f <= m_tiny;
-        let [t10, t11, t12, t13] = four::<D>(&t1, b1, q);
-        let [t20, t21, t22, t23] = four::<D>(&t2, b2, q);
-        let ub1 = 0.25 * (t10 + t11 + t12 + t13);
-        let ub2 = 0.25 * (t20 + t21 + t22 + t23);
+        let ub1 = 0.25 * (t1[0][q] + t1[1][q] + t1[2][q] + t1[3][q]);
+        let ub2 = 0.25 * (t2[0][q] + t2[1][q] + t2[2][q] + t2[3][q]);
         let (big0, big1, big2) = match D {
             0 => (u, ub1, ub2),
             1 => (ub2, u, ub1),
             _ => (ub1, ub2, u),
         };
-        let (m0, p0, m1, p1, m2, p2) = (ux[q], ux[q + 2], um1[q], up1[q], um2[q], up2[q]);
+        let (m0, p0, m1, p1, m2, p2) = (u_m[q], u_p[q], um1[q], up1[q], um2[q], up2[q]);
         let mut lap = p0 + m0 - 2.0 * u;
         lap += p1 + m1 - 2.0 * u;
         lap += p2 + m2 - 2.0 * u;
@@ -450,7 +441,7 @@ fn interior_row<'a, const D: usize>(
         // max(m_f, m_tiny) without the NaN handling of f64::max (same value: a NaN m_f gives
         // m_tiny either way).
         let m_div = if m_f > m_tiny { m_f } else { m_tiny };
-        let a_press = (pl - pr) * h2 / m_div;
+        let a_press = (pl[q] - pr[q]) * h2 / m_div;
         let a_tot = a_press + g + a_visc - adv * inv_h;
         let u_new = u + dt * a_tot;
         let e_visc = m_f * u * a_visc * dt;

@@ -114,6 +114,12 @@ pub struct Buffers {
     /// Per cell `[s, s rho_w]`: the outflow scaling of the positivity limiter and that times
     /// the water density (kg/m^3), scratch.
     pub limit: Vec<[f64; 2]>,
+    /// Net limited inflow `[dv, dm]` per cell (volume as a fraction of `h^3`, mass in kg),
+    /// scratch of the update pass.
+    pub inflow: Vec<[f64; 2]>,
+    /// Ghost donors of the update pass beyond the open sides, `4 n[0]` per chunk of rows,
+    /// scratch.
+    pub ghost: Vec<[f64; 2]>,
     /// Face velocities (m/s), `vel[axis]`.
     pub vel: [Vec<f64>; 3],
     /// Velocities after the momentum pass, scratch.

@@ -339,6 +339,11 @@ pub struct CellChunk<'a> {
     pub pmom: &'a mut [f64],
     /// Cell state.
     pub state: &'a mut [u8],
+    /// Net limited inflow `[dv, dm]` per cell, scratch (see [`net_inflow`]).
+    pub inflow: &'a mut [[f64; 2]],
+    /// Ghost donors `[1, inflow density]` beyond the open sides of one row (low y, high y,
+    /// low z, high z; `n[0]` each), scratch.
+    pub ghost: &'a mut [[f64; 2]],
 }
 
 /// Inputs of the cell passes (limiter and update).
@@ -396,15 +401,24 @@ pub fn scale_chunk(inp: &CellPassInput, frac: &[f64], rho: &[f64], first_row: us
             continue;
         }
         let rf = inp.row_faces(row % n[1], row / n[1]);
-        for i in 0..n[0] {
+        // Per axis the low faces of the row's cells; the high faces are `rf[a].1` further
+        // (x: the next face, so one window). Exact lengths: no bounds checks in the loop.
+        let nx = n[0];
+        let (fx0, fx1) = (
+            &inp.flux[0][rf[0].0..rf[0].0 + nx],
+            &inp.flux[0][rf[0].0 + 1..rf[0].0 + nx + 1],
+        );
+        let side = |a: usize, off: usize| &inp.flux[a][rf[a].0 + off..rf[a].0 + off + nx];
+        let (fy0, fy1, fz0, fz1) = (side(1, 0), side(1, rf[1].1), side(2, 0), side(2, rf[2].1));
+        let frac = &frac[row * nx..(row + 1) * nx];
+        let pos = |v: f64| if v > 0.0 { v } else { 0.0 };
+        for i in 0..nx {
+            // Outflow: positive flux through the high face, negative through the low one.
             let mut out_sum = 0.0;
-            for a in 0..3 {
-                let lo = rf[a].0 + i;
-                let hi = lo + rf[a].1;
-                let (o_hi, o_lo) = (inp.flux[a][hi], -inp.flux[a][lo]);
-                out_sum += if o_hi > 0.0 { o_hi } else { 0.0 } + if o_lo > 0.0 { o_lo } else { 0.0 };
-            }
-            let f = frac[row * n[0] + i];
+            out_sum += pos(fx1[i]) + pos(-fx0[i]);
+            out_sum += pos(fy1[i]) + pos(-fy0[i]);
+            out_sum += pos(fz1[i]) + pos(-fz0[i]);
+            let f = frac[i];
             // (1 - 8 eps) keeps alpha - sum(s Phi) >= 0 despite rounding in the sum.
             let sc = if out_sum > f {
                 (f / out_sum) * (1.0 - 8.0 * f64::EPSILON)
@@ -439,31 +453,15 @@ pub fn update_chunk(
     out: CellChunk,
     acc: &mut UpdateAcc,
 ) {
-    let CellChunk {
-        mass,
-        frac,
-        rho,
-        pres,
-        pmom,
-        state,
-    } = out;
+    let mut out = out;
     let volume = inp.h * inp.h * inp.h;
     let n = inp.n;
-    let rows = mass.len() / n[0];
-    let cs = [1, n[0], n[0] * n[1]];
+    let rows = out.mass.len() / n[0];
     for r in 0..rows {
         let row = first_row + r;
         let c1 = row % n[1];
         let c2 = row / n[1];
         let rf = inp.row_faces(c1, c2);
-        // Rows touching a closed side can take the fast path too: nothing crosses those
-        // faces, so the missing neighbour is never used (the cell itself stands in).
-        let closed = |a: usize, s: usize| inp.bounds[a][s].is_closed();
-        let interior_row = (c1 >= 1 || closed(1, 0))
-            && (c1 + 1 < n[1] || closed(1, 1))
-            && (c2 >= 1 || closed(2, 0))
-            && (c2 + 1 < n[2] || closed(2, 1))
-            && n[0] >= 3;
         let rv = inp.row_void;
         // Beyond a side nothing flows in: walls and symmetry planes pass nothing, open and
         // no-inflow sides no mass, free inflow the fraction of the (void) inner cell.
@@ -473,139 +471,74 @@ pub fn update_chunk(
             && (c1 + 1 == n[1] || rv[row + 1] != 0)
             && (c2 == 0 || rv[row - n[1]] != 0)
             && (c2 + 1 == n[2] || rv[row + n[1]] != 0);
+        // The sides of the box the row touches along y and z (low y, high y, low z, high z)
+        // that water can cross; closed sides pass nothing, so there the row is as interior.
+        let open = |at: bool, a: usize, s: usize| {
+            let kind = inp.bounds[a][s];
+            (at && !kind.is_closed()).then_some(kind)
+        };
+        let sides = [
+            open(c1 == 0, 1, 0),
+            open(c1 + 1 == n[1], 1, 1),
+            open(c2 == 0, 2, 0),
+            open(c2 + 1 == n[2], 2, 1),
+        ];
+        let inner = r * n[0] + 1..r * n[0] + n[0] - 1;
         if void_around {
             // The cells 1..nx-1 and all their neighbours hold no water: every mass flux of
             // these cells is 0, so M stays 0 and the flush leaves the void state (what the
             // arithmetic below gives, without it; the side books gain only zeros).
             let (f, rw, p, st) = classify(eos, volume, 0.0, 0.0);
-            let span = r * n[0] + 1..r * n[0] + n[0] - 1;
-            mass[span.clone()].fill(0.0);
-            frac[span.clone()].fill(f);
-            rho[span.clone()].fill(rw);
-            pres[span.clone()].fill(p);
-            pmom[span.clone()].fill(0.0);
-            state[span].fill(st);
-        } else if interior_row {
-            update_interior_row(
-                inp,
-                eos,
-                limit,
-                row,
-                rf,
-                CellChunk {
-                    mass: &mut mass[r * n[0] + 1..r * n[0] + n[0] - 1],
-                    frac: &mut frac[r * n[0] + 1..r * n[0] + n[0] - 1],
-                    rho: &mut rho[r * n[0] + 1..r * n[0] + n[0] - 1],
-                    pres: &mut pres[r * n[0] + 1..r * n[0] + n[0] - 1],
-                    pmom: &mut pmom[r * n[0] + 1..r * n[0] + n[0] - 1],
-                    state: &mut state[r * n[0] + 1..r * n[0] + n[0] - 1],
-                },
-                acc,
-            );
-        }
-        // Interior and void rows: only the two end cells are left (n[0] >= 3 there).
-        let stride = if interior_row || void_around { n[0] - 1 } else { 1 };
-        for i in (0..n[0]).step_by(stride) {
-            let c = [i, c1, c2];
-            let ci = row * n[0] + i;
-            let local = r * n[0] + i;
-            let [s_me, sr_me] = limit[ci];
-            let rho_me = rho[local];
-            let mut dm = [0.0; 3];
-            let mut dv = [0.0; 3];
-            let mut dvel = [0.0; 3];
-            for a in 0..3 {
-                let lo = rf[a].0 + i;
-                let hi = lo + rf[a].1;
-                dvel[a] = inp.vel[a][hi] - inp.vel[a][lo];
-                let f_lo = inp.flux[a][lo];
-                let f_hi = inp.flux[a][hi];
-                let at_lo = c[a] == 0;
-                let at_hi = c[a] + 1 == n[a];
-                // Low face: inflow if positive (donor below or the ghost), else outflow.
-                let (v_lo, m_lo) = if f_lo > 0.0 {
-                    if at_lo {
-                        (f_lo, f_lo * inflow_density(inp, a, 0, rho_me))
-                    } else {
-                        let [s, sr] = limit[ci - cs[a]];
-                        (f_lo * s, f_lo * sr)
-                    }
-                } else {
-                    (f_lo * s_me, f_lo * sr_me)
-                };
-                let (v_hi, m_hi) = if f_hi < 0.0 {
-                    if at_hi {
-                        (f_hi, f_hi * inflow_density(inp, a, 1, rho_me))
-                    } else {
-                        let [s, sr] = limit[ci + cs[a]];
-                        (f_hi * s, f_hi * sr)
-                    }
-                } else {
-                    (f_hi * s_me, f_hi * sr_me)
-                };
-                dv[a] = v_lo - v_hi;
-                dm[a] = (m_lo - m_hi) * volume;
-                if at_lo {
-                    if m_lo > 0.0 {
-                        acc.mass_in += m_lo * volume;
-                    } else {
-                        acc.mass_out -= m_lo * volume;
-                    }
-                }
-                if at_hi {
-                    if m_hi > 0.0 {
-                        acc.mass_out += m_hi * volume;
-                    } else {
-                        acc.mass_in -= m_hi * volume;
-                    }
-                }
+            out.mass[inner.clone()].fill(0.0);
+            out.frac[inner.clone()].fill(f);
+            out.rho[inner.clone()].fill(rw);
+            out.pres[inner.clone()].fill(p);
+            out.pmom[inner.clone()].fill(0.0);
+            out.state[inner].fill(st);
+            update_cell(inp, eos, limit, row, r, 0, &mut out, acc);
+            update_cell(inp, eos, limit, row, r, n[0] - 1, &mut out, acc);
+        } else if n[0] >= 3 {
+            // A row with side books takes its cells in order (end, inner cells, end), as
+            // one cell after another would: those books and the flushed mass are sums whose
+            // last bits depend on the order of the additions.
+            let in_order = sides.iter().any(Option::is_some);
+            if in_order {
+                update_cell(inp, eos, limit, row, r, 0, &mut out, acc);
             }
-            let div = dvel[0] + dvel[1] + dvel[2];
-            let dv = dv[0] + dv[1] + dv[2];
-            let dm = dm[0] + dm[1] + dm[2];
-            let mut m = mass[local] + dm;
-            if !m.is_finite() && acc.nonfinite.is_none() {
-                acc.nonfinite = Some(ci);
+            let cells = CellChunk {
+                mass: &mut out.mass[inner.clone()],
+                frac: &mut out.frac[inner.clone()],
+                rho: &mut out.rho[inner.clone()],
+                pres: &mut out.pres[inner.clone()],
+                pmom: &mut out.pmom[inner.clone()],
+                state: &mut out.state[inner.clone()],
+                inflow: &mut out.inflow[inner],
+                ghost: &mut out.ghost[..],
+            };
+            update_inner_cells(inp, eos, limit, row, rf, sides, cells, in_order, acc);
+            if !in_order {
+                update_cell(inp, eos, limit, row, r, 0, &mut out, acc);
             }
-            let mut alpha = frac[local] * (1.0 + inp.dt_over_h * div) + dv;
-            if m < inp.mass_flush {
-                acc.flushed += m;
-                m = 0.0;
-                alpha = 0.0;
+            update_cell(inp, eos, limit, row, r, n[0] - 1, &mut out, acc);
+        } else {
+            for i in 0..n[0] {
+                update_cell(inp, eos, limit, row, r, i, &mut out, acc);
             }
-            mass[local] = m;
-            let (f, rw, p, st) = classify(eos, volume, m, alpha);
-            frac[local] = f;
-            rho[local] = rw;
-            pres[local] = p;
-            // q = -b1 rho c h div u, with div u = div / h.
-            let q = -inp.q_coeff * rw * div / inp.h;
-            pmom[local] = if st == VOID { 0.0 } else { (p + f * q).max(0.0) };
-            state[local] = st;
         }
     }
 }
 
-/// Cells per block of [`update_interior_row`]: its two loops meet in a stack buffer of this
-/// many `[dv, dm]` pairs.
-const UPDATE_BLOCK: usize = 64;
-
-/// [`update_chunk`] for the cells `1..nx-1` of a row none of whose cells touches a side:
-/// every face has a real donor, so no ghost rules and no boundary books.
-///
-/// Blocks of [`UPDATE_BLOCK`] cells go through two loops: [`net_inflow`] (fluxes and limits)
-/// and [`cell_states`] (velocities, old and new cell fields). One loop over all 30 arrays
-/// keeps more addresses than there are registers and reloads them from the stack (about 37
-/// of its 202 instructions per cell); split, each loop's addresses stay in registers. The
-/// arithmetic, and so the result, is the same.
-#[inline]
-fn update_interior_row<'a>(
-    inp: &CellPassInput<'a>,
+/// [`update_chunk`] for cell `i` of row `row` (the chunk's row `r`), with the ghost rules of
+/// every side it touches and the side books (the general path).
+#[allow(clippy::too_many_arguments)]
+fn update_cell(
+    inp: &CellPassInput,
     eos: &Eos,
     limit: &[[f64; 2]],
     row: usize,
-    rf: [(usize, usize); 3],
-    out: CellChunk,
+    r: usize,
+    i: usize,
+    out: &mut CellChunk,
     acc: &mut UpdateAcc,
 ) {
     let CellChunk {
@@ -615,68 +548,225 @@ fn update_interior_row<'a>(
         pres,
         pmom,
         state,
+        ..
     } = out;
+    let volume = inp.h * inp.h * inp.h;
     let n = inp.n;
-    let len = mass.len();
+    let cs = [1, n[0], n[0] * n[1]];
+    let (c1, c2) = (row % n[1], row / n[1]);
+    let rf = inp.row_faces(c1, c2);
+    let c = [i, c1, c2];
+    let ci = row * n[0] + i;
+    let local = r * n[0] + i;
+    let [s_me, sr_me] = limit[ci];
+    let rho_me = rho[local];
+    let mut dm = [0.0; 3];
+    let mut dv = [0.0; 3];
+    let mut dvel = [0.0; 3];
+    for a in 0..3 {
+        let lo = rf[a].0 + i;
+        let hi = lo + rf[a].1;
+        dvel[a] = inp.vel[a][hi] - inp.vel[a][lo];
+        let f_lo = inp.flux[a][lo];
+        let f_hi = inp.flux[a][hi];
+        let at_lo = c[a] == 0;
+        let at_hi = c[a] + 1 == n[a];
+        // Low face: inflow if positive (donor below or the ghost), else outflow.
+        let (v_lo, m_lo) = if f_lo > 0.0 {
+            if at_lo {
+                (f_lo, f_lo * inflow_density(inp, a, 0, rho_me))
+            } else {
+                let [s, sr] = limit[ci - cs[a]];
+                (f_lo * s, f_lo * sr)
+            }
+        } else {
+            (f_lo * s_me, f_lo * sr_me)
+        };
+        let (v_hi, m_hi) = if f_hi < 0.0 {
+            if at_hi {
+                (f_hi, f_hi * inflow_density(inp, a, 1, rho_me))
+            } else {
+                let [s, sr] = limit[ci + cs[a]];
+                (f_hi * s, f_hi * sr)
+            }
+        } else {
+            (f_hi * s_me, f_hi * sr_me)
+        };
+        dv[a] = v_lo - v_hi;
+        dm[a] = (m_lo - m_hi) * volume;
+        if at_lo {
+            book_low(acc, m_lo, volume);
+        }
+        if at_hi {
+            book_high(acc, m_hi, volume);
+        }
+    }
+    let div = dvel[0] + dvel[1] + dvel[2];
+    let dv = dv[0] + dv[1] + dv[2];
+    let dm = dm[0] + dm[1] + dm[2];
+    let mut m = mass[local] + dm;
+    if !m.is_finite() && acc.nonfinite.is_none() {
+        acc.nonfinite = Some(ci);
+    }
+    let mut alpha = frac[local] * (1.0 + inp.dt_over_h * div) + dv;
+    if m < inp.mass_flush {
+        acc.flushed += m;
+        m = 0.0;
+        alpha = 0.0;
+    }
+    mass[local] = m;
+    let (f, rw, p, st) = classify(eos, volume, m, alpha);
+    frac[local] = f;
+    rho[local] = rw;
+    pres[local] = p;
+    // q = -b1 rho c h div u, with div u = div / h.
+    let q = -inp.q_coeff * rw * div / inp.h;
+    pmom[local] = if st == VOID { 0.0 } else { (p + f * q).max(0.0) };
+    state[local] = st;
+}
+
+/// Side books of the limited mass flux `m` (a fraction of `h^3` times kg/m^3, along +axis)
+/// through a low side: in if positive, out if not; `volume = h^3`.
+#[inline]
+fn book_low(acc: &mut UpdateAcc, m: f64, volume: f64) {
+    if m > 0.0 {
+        acc.mass_in += m * volume;
+    } else {
+        acc.mass_out -= m * volume;
+    }
+}
+
+/// Side books as [`book_low`], through a high side: out if positive, in if not.
+#[inline]
+fn book_high(acc: &mut UpdateAcc, m: f64, volume: f64) {
+    if m > 0.0 {
+        acc.mass_out += m * volume;
+    } else {
+        acc.mass_in -= m * volume;
+    }
+}
+
+/// [`update_chunk`] for the cells `1..nx-1` of a row (`n[0] >= 3`): no ghost rules along x.
+/// A neighbour beyond a closed side is the cell itself (nothing crosses such a face, so it
+/// is never used); beyond an open side (`sides`: low y, high y, low z, high z) the donor of
+/// inflow is the ghost, with scale 1 and the inflow density ([`inflow_density`]), and the
+/// flux through that side goes into the side books. With `in_order`, the flushed mass and
+/// the first non-finite cell go straight into `acc` (the row's cells are taken in order);
+/// otherwise the row's sums are added after.
+///
+/// Two loops: [`net_inflow`] (fluxes and limits, into the scratch `out.inflow`) and
+/// [`cell_states`] (velocities, old and new cell fields). One loop over all 30 arrays keeps
+/// more addresses than there are registers and reloads them from the stack (about 37 of
+/// its 202 instructions per cell); split, each loop's addresses stay in registers. The
+/// arithmetic, and so the result, is that of [`update_cell`].
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn update_inner_cells<'a>(
+    inp: &CellPassInput<'a>,
+    eos: &Eos,
+    limit: &[[f64; 2]],
+    row: usize,
+    rf: [(usize, usize); 3],
+    sides: [Option<BoundaryKind>; 4],
+    out: CellChunk,
+    in_order: bool,
+    acc: &mut UpdateAcc,
+) {
+    let n = inp.n;
+    let len = out.mass.len();
     let volume = inp.h * inp.h * inp.h;
     let cs = [1, n[0], n[0] * n[1]];
-    let c0 = row * n[0] + 1;
+    let c = row * n[0] + 1;
     let (c1, c2) = (row % n[1], row / n[1]);
-    // Neighbour offsets along y and z; zero beyond a (closed) side.
+    // Neighbour offsets along y and z; zero beyond a side.
     let om = [if c1 > 0 { cs[1] } else { 0 }, if c2 > 0 { cs[2] } else { 0 }];
     let op = [
         if c1 + 1 < n[1] { cs[1] } else { 0 },
         if c2 + 1 < n[2] { cs[2] } else { 0 },
     ];
-    let (fl, vl) = (inp.flux, inp.vel);
-    let mut first_bad = None;
-    let mut flushed = 0.0;
-    let mut s = 0;
-    while s < len {
-        let b = (len - s).min(UPDATE_BLOCK);
-        // First cell of the block, and the low face of that cell along each axis; the high
-        // face is `rf[a].1` further (x: the next one, so the x arrays are one window each).
-        let c = c0 + s;
-        let lo = [rf[0].0 + 1 + s, rf[1].0 + 1 + s, rf[2].0 + 1 + s];
-        let (hy, hz) = (lo[1] + rf[1].1, lo[2] + rf[2].1);
-        let faces = |f: [&'a [f64]; 3]| -> [&'a [f64]; 5] {
-            [
-                &f[0][lo[0]..lo[0] + b + 1],
-                &f[1][lo[1]..lo[1] + b],
-                &f[1][hy..hy + b],
-                &f[2][lo[2]..lo[2] + b],
-                &f[2][hz..hz + b],
-            ]
-        };
-        let mut dvm = [[0.0; 2]; UPDATE_BLOCK];
-        let dvm = &mut dvm[..b];
-        let lims = [
-            &limit[c - 1..c + b + 1],
-            &limit[c - om[0]..c - om[0] + b],
-            &limit[c + op[0]..c + op[0] + b],
-            &limit[c - om[1]..c - om[1] + b],
-            &limit[c + op[1]..c + op[1] + b],
-        ];
-        net_inflow(faces(fl), lims, volume, dvm);
-        let cells = CellChunk {
-            mass: &mut mass[s..s + b],
-            frac: &mut frac[s..s + b],
-            rho: &mut rho[s..s + b],
-            pres: &mut pres[s..s + b],
-            pmom: &mut pmom[s..s + b],
-            state: &mut state[s..s + b],
-        };
-        cell_states(inp, eos, dvm, faces(vl), cells, c, &mut first_bad, &mut flushed);
-        s += b;
+    // The low face of each cell along each axis; the high face is `rf[a].1` further (x: the
+    // next one, so the x arrays are one window each).
+    let lo = [rf[0].0 + 1, rf[1].0 + 1, rf[2].0 + 1];
+    let (hy, hz) = (lo[1] + rf[1].1, lo[2] + rf[2].1);
+    let faces = |f: [&'a [f64]; 3]| -> [&'a [f64]; 5] {
+        [
+            &f[0][lo[0]..lo[0] + len + 1],
+            &f[1][lo[1]..lo[1] + len],
+            &f[1][hy..hy + len],
+            &f[2][lo[2]..lo[2] + len],
+            &f[2][hz..hz + len],
+        ]
+    };
+    let mut lims = [
+        &limit[c - 1..c + len + 1],
+        &limit[c - om[0]..c - om[0] + len],
+        &limit[c + op[0]..c + op[0] + len],
+        &limit[c - om[1]..c - om[1] + len],
+        &limit[c + op[1]..c + op[1] + len],
+    ];
+    let CellChunk { inflow, ghost, .. } = out;
+    if sides.iter().any(Option::is_some) {
+        // Ghost donors beyond the open sides: `[1, inflow density]` (the cells' densities
+        // are still those of the start of the step).
+        for ((gk, side), lk) in ghost.chunks_mut(n[0]).zip(sides).zip(&mut lims[1..]) {
+            if let Some(kind) = side {
+                let free = kind == BoundaryKind::FreeInflowOutflow;
+                for (g, &rq) in gk[..len].iter_mut().zip(&out.rho[..]) {
+                    *g = [1.0, if free { rq } else { 0.0 }];
+                }
+                *lk = &gk[..len];
+            }
+        }
+        side_books(faces(inp.flux), lims, sides, volume, acc);
     }
-    if acc.nonfinite.is_none() {
+    net_inflow(faces(inp.flux), lims, volume, inflow);
+    let (mut first_bad, mut flushed) = if in_order {
+        (acc.nonfinite, acc.flushed)
+    } else {
+        (None, 0.0)
+    };
+    let cells = CellChunk {
+        inflow,
+        ghost: &mut [],
+        ..out
+    };
+    cell_states(inp, eos, faces(inp.vel), cells, c, &mut first_bad, &mut flushed);
+    if in_order {
         acc.nonfinite = first_bad;
+        acc.flushed = flushed;
+    } else {
+        if acc.nonfinite.is_none() {
+            acc.nonfinite = first_bad;
+        }
+        acc.flushed += flushed;
     }
-    acc.flushed += flushed;
 }
 
-/// Net limited inflow `[dv, dm]` into each cell of a block of `b = dvm.len()` consecutive
-/// interior cells: `dv = sum_a (Phi_lo,a - Phi_hi,a)` (volume, fraction of `h^3`) and
+/// Side books of a row's inner cells ([`update_inner_cells`]): per cell, in the order
+/// low y, high y, low z, high z, the limited mass through each open side (`f`, `l` as in
+/// [`net_inflow`], with the ghosts in `l`), as [`update_cell`] books it.
+#[inline]
+fn side_books(f: [&[f64]; 5], l: [&[[f64; 2]]; 5], sides: [Option<BoundaryKind>; 4], volume: f64, acc: &mut UpdateAcc) {
+    let b = l[1].len();
+    for q in 0..b {
+        let me = l[0][q + 1];
+        for k in 0..4 {
+            if sides[k].is_none() {
+                continue;
+            }
+            let (fq, ghost) = (f[1 + k][q], l[1 + k][q]);
+            if k % 2 == 0 {
+                let m_lo = if fq > 0.0 { fq * ghost[1] } else { fq * me[1] };
+                book_low(acc, m_lo, volume);
+            } else {
+                let m_hi = if fq < 0.0 { fq * ghost[1] } else { fq * me[1] };
+                book_high(acc, m_hi, volume);
+            }
+        }
+    }
+}
+
+/// Net limited inflow `[dv, dm]` into each of `b = dvm.len()` consecutive cells of a row: `dv = sum_a (Phi_lo,a - Phi_hi,a)` (volume, fraction of `h^3`) and
 /// `dm = sum_a (Phi_lo,a rho_lo,a - Phi_hi,a rho_hi,a) h^3` (kg), each raw flux scaled by its
 /// donor's `limit = [s, s rho_w]` (the cell's own for outflow, the neighbour's for inflow).
 ///
@@ -686,8 +776,18 @@ fn update_interior_row<'a>(
 #[inline]
 fn net_inflow(f: [&[f64]; 5], l: [&[[f64; 2]]; 5], volume: f64, dvm: &mut [[f64; 2]]) {
     let b = dvm.len();
-    let (fx, fy0, fy1, fz0, fz1) = (&f[0][..b + 1], &f[1][..b], &f[2][..b], &f[3][..b], &f[4][..b]);
-    let (lx, ly0, ly1, lz0, lz1) = (&l[0][..b + 2], &l[1][..b], &l[2][..b], &l[3][..b], &l[4][..b]);
+    // The x windows as shifted slices of exactly `b` values (index q, not q + 1, whose
+    // overflow the compiler would check).
+    let (fx0, fx1, fy0, fy1, fz0, fz1) = (
+        &f[0][..b],
+        &f[0][1..b + 1],
+        &f[1][..b],
+        &f[2][..b],
+        &f[3][..b],
+        &f[4][..b],
+    );
+    let (lx0, lme, lx1) = (&l[0][..b], &l[0][1..b + 1], &l[0][2..b + 2]);
+    let (ly0, ly1, lz0, lz1) = (&l[1][..b], &l[2][..b], &l[3][..b], &l[4][..b]);
     // Limited volume and mass fluxes through the low and high face of one axis: the
     // donor's scale and scaled density multiply the raw flux.
     #[inline(always)]
@@ -697,8 +797,8 @@ fn net_inflow(f: [&[f64]; 5], l: [&[[f64; 2]]; 5], volume: f64, dvm: &mut [[f64;
         (f_lo * d_lo[0] - f_hi * d_hi[0], f_lo * d_lo[1] - f_hi * d_hi[1])
     }
     for q in 0..b {
-        let me = lx[q + 1];
-        let (dvx, dmx) = axis_terms(fx[q], fx[q + 1], lx[q], lx[q + 2], me);
+        let me = lme[q];
+        let (dvx, dmx) = axis_terms(fx0[q], fx1[q], lx0[q], lx1[q], me);
         let (dvy, dmy) = axis_terms(fy0[q], fy1[q], ly0[q], ly1[q], me);
         let (dvz, dmz) = axis_terms(fz0[q], fz1[q], lz0[q], lz1[q], me);
         let mut dv = dvx;
@@ -711,26 +811,33 @@ fn net_inflow(f: [&[f64]; 5], l: [&[[f64; 2]]; 5], volume: f64, dvm: &mut [[f64;
     }
 }
 
-/// New mass, volume fraction, EOS state and momentum pressure of a block of interior cells
-/// from their net inflow `dvm` ([`net_inflow`]) and the final face velocities `v` (same
+/// New mass, volume fraction, EOS state and momentum pressure of consecutive cells of a row
+/// from their net inflow `out.inflow` ([`net_inflow`]) and the final face velocities `v` (same
 /// layout as the fluxes there): `M' = M + dm`, `alpha' = alpha (1 + dt div u) + dv`,
 /// round-off masses flushed, then [`classify`] and `pmom = max(0, p + alpha q)`, with
-/// `q = -b1 rho_w c h div u` (Pa). `c_first`: the index of the block's first cell, for the
-/// error report.
+/// `q = -b1 rho_w c h div u` (Pa). `c_first`: the index of the first cell, for the error
+/// report.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn cell_states(
     inp: &CellPassInput,
     eos: &Eos,
-    dvm: &[[f64; 2]],
     v: [&[f64]; 5],
     out: CellChunk,
     c_first: usize,
     first_bad: &mut Option<usize>,
     flushed: &mut f64,
 ) {
-    let b = dvm.len();
-    let (vx, vy0, vy1, vz0, vz1) = (&v[0][..b + 1], &v[1][..b], &v[2][..b], &v[3][..b], &v[4][..b]);
+    let b = out.mass.len();
+    let dvm = &out.inflow[..b];
+    let (vx0, vx1, vy0, vy1, vz0, vz1) = (
+        &v[0][..b],
+        &v[0][1..b + 1],
+        &v[1][..b],
+        &v[2][..b],
+        &v[3][..b],
+        &v[4][..b],
+    );
     let (mass, frac, rho, pres, pmom, state) = (
         &mut out.mass[..b],
         &mut out.frac[..b],
@@ -743,7 +850,7 @@ fn cell_states(
     let (dt_over_h, q_coeff, h, mass_flush) = (inp.dt_over_h, inp.q_coeff, inp.h, inp.mass_flush);
     let mut fl = *flushed;
     for q in 0..b {
-        let mut div = vx[q + 1] - vx[q];
+        let mut div = vx1[q] - vx0[q];
         div += vy1[q] - vy0[q];
         div += vz1[q] - vz0[q];
         let [dv, dm] = dvm[q];
