@@ -147,20 +147,21 @@ pub fn flux_chunk<const D: usize>(
             let v_out = &mut vel_out[local..local + len];
             let f_out = &mut flux_out[local..local + len];
             let mut max_speed = acc.max_speed;
-            let mut finite = true;
+            // Sum of u - u: 0 while every u is finite, NaN from the first one that is not.
+            let mut nan_sum = 0.0;
             for q in 0..len {
-                let u = if cl_row[q] == class::DRY {
-                    if !near_wet {
-                        0.0
-                    } else if all_nb {
-                        dry_velocity_interior(vt, cl, fi + q, fs)
-                    } else {
-                        dry_velocity(vt, cl, fi + q, [i0 + q, j, k], fd, fs)
-                    }
-                } else {
+                // (Rows with no wet face near took the shortcut above.)
+                let u = if cl_row[q] != class::DRY {
                     vt_row[q]
+                } else if all_nb {
+                    dry_velocity_interior(vt, cl, fi + q, fs)
+                } else {
+                    dry_velocity(vt, cl, fi + q, [i0 + q, j, k], fd, fs)
                 };
-                finite &= u.is_finite();
+                // 0 for finite u, NaN for infinite or NaN u (not foldable without fast-math).
+                #[allow(clippy::eq_op)]
+                let zero_if_finite = u - u;
+                nan_sum += zero_if_finite;
                 // Plain compare-and-select: the same values as f64::max / min / signum here
                 // (a NaN |u| keeps max_speed, a NaN Courant number becomes 1, u != 0 in the
                 // signed branches) without their NaN handling.
@@ -174,8 +175,8 @@ pub fn flux_chunk<const D: usize>(
                 };
                 let cr = au * cr_per_u;
                 let cr = if cr < 1.0 { cr } else { 1.0 };
-                f_out[q] = if u == 0.0 || !u.is_finite() {
-                    if u.is_finite() { 0.0 } else { u }
+                f_out[q] = if u == 0.0 {
+                    0.0
                 } else if st == FULL {
                     if u > 0.0 { cr } else { -cr }
                 } else if st == VOID {
@@ -186,8 +187,17 @@ pub fn flux_chunk<const D: usize>(
                 };
             }
             acc.max_speed = max_speed;
-            if !finite && acc.nonfinite.is_none() {
-                acc.nonfinite = (0..len).find(|&q| !v_out[q].is_finite()).map(|q| fi + q);
+            // NaN != 0: some velocity is not finite. Its face carries the velocity as its
+            // flux (what `face_flux` gives), and the first such face is reported.
+            if nan_sum != 0.0 {
+                for (fq, &u) in f_out.iter_mut().zip(v_out.iter()) {
+                    if !u.is_finite() {
+                        *fq = u;
+                    }
+                }
+                if acc.nonfinite.is_none() {
+                    acc.nonfinite = (0..len).find(|&q| !v_out[q].is_finite()).map(|q| fi + q);
+                }
             }
         }
     }
