@@ -101,6 +101,17 @@ pub fn flux_chunk<const D: usize>(
             || (j + 1 < fd[1] && rw[row + 1] != 0)
             || (k > 0 && rw[row - fd[1]] != 0)
             || (k + 1 < fd[2] && rw[row + fd[1]] != 0);
+        let on_side = match D {
+            1 => (j == 0 || j == n[1]).then_some((j != 0) as usize),
+            2 => (k == 0 || k == n[2]).then_some((k != 0) as usize),
+            _ => None,
+        };
+        if let Some(side) = on_side {
+            let span = r * fd[0]..(r + 1) * fd[0];
+            let (v, f) = (&mut vel_out[span.clone()], &mut flux_out[span]);
+            side_row::<D>(inp, row, side, near_wet, v, f, acc);
+            continue;
+        }
         for i in (0..i0).chain(i1.max(i0)..fd[0]) {
             let local = r * fd[0] + i;
             let fi = first_face + local;
@@ -200,6 +211,79 @@ pub fn flux_chunk<const D: usize>(
                 }
             }
         }
+    }
+}
+
+/// [`flux_chunk`] for face row `row` (normal to `D` = 1 or 2) on side `side` (0 low, 1 high)
+/// of the box: the general loop's velocities and [`face_flux`]'s fluxes, with the side's
+/// kind and the inner cells (the donors of outflow) fixed for the row; only faces whose
+/// donor is partly filled take [`face_flux`].
+fn side_row<const D: usize>(
+    inp: &FluxInput,
+    row: usize,
+    side: usize,
+    near_wet: bool,
+    vel_out: &mut [f64],
+    flux_out: &mut [f64],
+    acc: &mut FluxAcc,
+) {
+    let cells = &inp.cells;
+    let n = cells.n;
+    let fd = face_dims::<D>(n);
+    let fs = [1, fd[0], fd[0] * fd[1]];
+    let (j, k) = (row % fd[1], row / fd[1]);
+    let kind = cells.bounds[D][side];
+    let (vt, cl) = (inp.vel_tmp[D], inp.class[D]);
+    let fi0 = row * fd[0];
+    let mut inner = [0, j, k];
+    inner[D] -= side;
+    let ci0 = cells.idx(inner);
+    let (frac, state) = (&cells.frac[ci0..ci0 + n[0]], &cells.state[ci0..ci0 + n[0]]);
+    let cr_per_u = inp.prm.dt / inp.prm.h;
+    for i in 0..fd[0] {
+        let fi = fi0 + i;
+        let mut u = if cl[fi] == class::DRY {
+            if near_wet {
+                dry_velocity(vt, cl, fi, [i, j, k], fd, fs)
+            } else {
+                0.0
+            }
+        } else {
+            vt[fi]
+        };
+        // The no-inflow clamp also holds for extrapolated boundary faces.
+        if kind == BoundaryKind::NoInflowOutflow {
+            u = if side == 0 { u.min(0.0) } else { u.max(0.0) };
+        }
+        if !u.is_finite() && acc.nonfinite.is_none() {
+            acc.nonfinite = Some(fi);
+        }
+        acc.max_speed = acc.max_speed.max(u.abs());
+        vel_out[i] = u;
+        flux_out[i] = if u == 0.0 || !u.is_finite() {
+            if u.is_finite() { 0.0 } else { u }
+        } else if kind.is_closed() {
+            0.0
+        } else {
+            let cr = (u.abs() * cr_per_u).min(1.0);
+            let sign = u.signum();
+            if (side == 0) == (u > 0.0) {
+                // Inflow: the donor is the ghost beyond the side.
+                if kind == BoundaryKind::FreeInflowOutflow {
+                    sign * frac[i] * cr
+                } else {
+                    0.0
+                }
+            } else if state[i] == FULL {
+                sign * cr
+            } else if frac[i] <= 0.0 {
+                0.0
+            } else if state[i] == VOID {
+                sign * (frac[i] * cr)
+            } else {
+                face_flux::<D>(inp, [i, j, k], u)
+            }
+        };
     }
 }
 
