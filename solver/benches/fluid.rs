@@ -2,7 +2,8 @@
 //! prints nanoseconds per cell-step for 1 and 2 rayon threads.
 //!
 //! Run: `cargo bench -p ricochet-solver --bench fluid` (optional arguments: steps per run,
-//! repetitions, cell size in m). Each thread count runs `repetitions` times, alternating, and the best time
+//! repetitions, cell size in m, sides: `seed` (default), or `closed`, `noslip`, `mixed` to
+//! check that an optimisation leaves the results of the other side kinds unchanged). Each thread count runs `repetitions` times, alternating, and the best time
 //! is reported (the machine is shared: the best run is the least disturbed one).
 //! The tank holds 0.15 m of water at rest (hydrostatic) with 0.10 m of void above, and a
 //! ball of water 25.4 mm in radius just under the surface at x = 0.10 m moves down at 5 m/s,
@@ -10,10 +11,30 @@
 
 use std::time::Instant;
 
-use ricochet_solver::fluid::{Axis, Fluid, FluidConfig};
+use ricochet_solver::fluid::{Axis, Boundaries, BoundaryKind as K, Fluid, FluidConfig};
 
-fn tank(h: f64) -> Fluid {
-    let cfg = FluidConfig::seed_tank(h);
+/// The side kinds named by the fourth argument.
+fn sides(name: &str) -> Boundaries {
+    let all = |k| Boundaries {
+        x: [k; 2],
+        y: [k; 2],
+        z: [k; 2],
+    };
+    match name {
+        "closed" => Boundaries::closed(),
+        "noslip" => all(K::NoSlipWall),
+        "mixed" => Boundaries {
+            x: [K::NoSlipWall, K::Open],
+            y: [K::SlipWall, K::Open],
+            z: [K::FreeInflowOutflow, K::NoInflowOutflow],
+        },
+        _ => Boundaries::seed_tank(),
+    }
+}
+
+fn tank(h: f64, b: Boundaries) -> Fluid {
+    let mut cfg = FluidConfig::seed_tank(h);
+    cfg.boundaries = b;
     let mut f = Fluid::new(cfg).unwrap();
     f.fill_box([-1.0, -1.0, -1.0], [2.0, 0.0, 2.0]);
     f.fill_hydrostatic().unwrap();
@@ -36,10 +57,10 @@ fn cpu_time() -> Option<f64> {
     Some(ticks / 100.0)
 }
 
-fn run(threads: usize, steps: usize, h: f64) -> (f64, Option<f64>, [usize; 3], Fluid) {
+fn run(threads: usize, steps: usize, h: f64, b: Boundaries) -> (f64, Option<f64>, [usize; 3], Fluid) {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
-        let mut f = tank(h);
+        let mut f = tank(h, b);
         let n = f.grid().n;
         for _ in 0..10 {
             let dt = f.stable_dt();
@@ -113,17 +134,18 @@ fn main() {
     let reps = nums.get(1).copied().unwrap_or(3).max(1);
     // Optional third argument: the cell size (m), default the seed's 6 mm.
     let h: f64 = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(0.006);
-    let (mut t1, mut c1, n, f1) = run(1, steps, h);
-    let (mut t2, mut c2, _, f2) = run(2, steps, h);
+    let b = sides(args.get(3).map_or("seed", String::as_str));
+    let (mut t1, mut c1, n, f1) = run(1, steps, h, b);
+    let (mut t2, mut c2, _, f2) = run(2, steps, h, b);
     let min_opt = |a: Option<f64>, b: Option<f64>| match (a, b) {
         (Some(x), Some(y)) => Some(x.min(y)),
         (x, y) => x.or(y),
     };
     for _ in 1..reps {
-        let r1 = run(1, steps, h);
+        let r1 = run(1, steps, h, b);
         t1 = t1.min(r1.0);
         c1 = min_opt(c1, r1.1);
-        let r2 = run(2, steps, h);
+        let r2 = run(2, steps, h, b);
         t2 = t2.min(r2.0);
         c2 = min_opt(c2, r2.1);
     }
