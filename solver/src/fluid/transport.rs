@@ -906,7 +906,7 @@ fn net_inflow(f: [&[f64]; 5], l: [&[[f64; 2]]; 5], volume: f64, dvm: &mut [[f64;
 }
 
 /// New mass, volume fraction, EOS state and momentum pressure of consecutive cells of a row
-/// from their net inflow `out.inflow` ([`net_inflow`]) and the final face velocities `v` (same
+/// from their net inflow `out.inflow` ([`net_inflow`]; its mass entries are overwritten by the new masses, before the flush) and the final face velocities `v` (same
 /// layout as the fluxes there): `M' = M + dm`, `alpha' = alpha (1 + dt div u) + dv`,
 /// round-off masses flushed, then [`classify`] and `pmom = max(0, p + alpha q)`, with
 /// `q = -b1 rho_w c h div u` (Pa). `c_first`: the index of the first cell, for the error
@@ -923,7 +923,7 @@ fn cell_states(
     flushed: &mut f64,
 ) {
     let b = out.mass.len();
-    let dvm = &out.inflow[..b];
+    let dvm = &mut out.inflow[..b];
     let (vx0, vx1, vy0, vy1, vz0, vz1) = (
         &v[0][..b],
         &v[0][1..b + 1],
@@ -943,15 +943,20 @@ fn cell_states(
     let volume = inp.h * inp.h * inp.h;
     let (dt_over_h, q_coeff, h, mass_flush) = (inp.dt_over_h, inp.q_coeff, inp.h, inp.mass_flush);
     let mut fl = *flushed;
+    // Sum of m - m: 0 while every new mass is finite, NaN from the first one that is not
+    // (one test per row instead of one per cell); the masses before the flush are kept in
+    // `dvm` to find that cell.
+    let mut nan_sum = 0.0;
     for q in 0..b {
         let mut div = vx1[q] - vx0[q];
         div += vy1[q] - vy0[q];
         div += vz1[q] - vz0[q];
         let [dv, dm] = dvm[q];
         let mut m = mass[q] + dm;
-        if !m.is_finite() && first_bad.is_none() {
-            *first_bad = Some(c_first + q);
-        }
+        dvm[q][1] = m;
+        #[allow(clippy::eq_op)]
+        let zero_if_finite = m - m;
+        nan_sum += zero_if_finite;
         let mut alpha = frac[q] * (1.0 + dt_over_h * div) + dv;
         if m < mass_flush {
             fl += m;
@@ -969,6 +974,9 @@ fn cell_states(
         state[q] = st;
     }
     *flushed = fl;
+    if nan_sum != 0.0 && first_bad.is_none() {
+        *first_bad = dvm.iter().position(|d| !d[1].is_finite()).map(|q| c_first + q);
+    }
 }
 
 /// Density of water entering through side `side` of axis `a` into a cell of water density
