@@ -199,13 +199,29 @@ fn momentum_row<const D: usize>(
         }
         return;
     }
-    for i in (0..i0).chain(i1.max(i0)..fd[0]) {
-        let (u_new, c) = face_update::<D>(inp, [i, j, k], acc);
-        out[i] = u_new;
-        cls[i] = c;
+    if D != 0 && i1 > i0 {
+        // y and z faces inside the box along their normal: the two end faces of the row
+        // differ from the others only by their missing x-neighbour, which `face_update`
+        // takes equal to the face itself; `interior_row` does the same with that window.
+        let v = inp.vel[D];
+        let fi = fd[0] * (j + fd[1] * k);
+        let e = fd[0] - 1;
+        let ends = [
+            (0, [v[fi], v[fi], v[fi + 1]]),
+            (e, [v[fi + e - 1], v[fi + e], v[fi + e]]),
+        ];
+        for (i, w) in ends {
+            interior_row::<D>(inp, [i, j, k], &mut out[i..i + 1], &mut cls[i..i + 1], 1, Some(w), acc);
+        }
+    } else {
+        for i in (0..i0).chain(i1.max(i0)..fd[0]) {
+            let (u_new, c) = face_update::<D>(inp, [i, j, k], acc);
+            out[i] = u_new;
+            cls[i] = c;
+        }
     }
     if i1 > i0 {
-        interior_row::<D>(inp, [i0, j, k], &mut out[i0..i1], &mut cls[i0..i1], i1 - i0, acc);
+        interior_row::<D>(inp, [i0, j, k], &mut out[i0..i1], &mut cls[i0..i1], i1 - i0, None, acc);
     }
     if inp
         .cells
@@ -314,7 +330,9 @@ pub fn row_has_all_neighbours<const D: usize>(n: [usize; 3], j: usize, k: usize)
     j >= 1 && j + 1 < fd[1] && k >= 1 && k + 1 < fd[2]
 }
 
-/// Momentum update of `len` consecutive interior faces starting at face `c`.
+/// Momentum update of `len` consecutive interior faces starting at face `c`. `x_window`:
+/// for a single face (`len = 1`) at an end of its row, its x-neighbours and itself
+/// (`[u_-, u, u_+]`, a missing neighbour equal to the face), instead of the array's.
 #[inline]
 fn interior_row<'a, const D: usize>(
     inp: &MomentumInput<'a>,
@@ -322,6 +340,7 @@ fn interior_row<'a, const D: usize>(
     out: &mut [f64],
     cls: &mut [u8],
     len: usize,
+    x_window: Option<[f64; 3]>,
     acc: &mut MomentumAcc,
 ) {
     let cells = &inp.cells;
@@ -336,7 +355,10 @@ fn interior_row<'a, const D: usize>(
     // Neighbours along x share one window (offsets -1, 0, +1 are constants, so the loop
     // addresses them from one base register); along y and z, zero offset (the face
     // itself) beyond the box.
-    let ux = &v[fi - 1..fi + len + 1];
+    let ux: &[f64] = match &x_window {
+        Some(w) => w,
+        None => &v[fi - 1..fi + len + 1],
+    };
     let om = [if c[1] > 0 { fs[1] } else { 0 }, if c[2] > 0 { fs[2] } else { 0 }];
     let op = [
         if c[1] + 1 < fd[1] { fs[1] } else { 0 },
