@@ -240,40 +240,40 @@ fn side_row<const D: usize>(
     let ci0 = cells.idx(inner);
     let (frac, state) = (&cells.frac[ci0..ci0 + n[0]], &cells.state[ci0..ci0 + n[0]]);
     let cr_per_u = inp.prm.dt / inp.prm.h;
+    let (closed, free) = (kind.is_closed(), kind == BoundaryKind::FreeInflowOutflow);
+    let no_inflow = kind == BoundaryKind::NoInflowOutflow;
+    let mut max_speed = acc.max_speed;
+    // Sum of u - u: 0 while every u is finite, NaN from the first one that is not.
+    let mut nan_sum = 0.0;
     for i in 0..fd[0] {
         let fi = fi0 + i;
-        let mut u = if cl[fi] == class::DRY {
-            if near_wet {
-                dry_velocity(vt, cl, fi, [i, j, k], fd, fs)
-            } else {
-                0.0
-            }
-        } else {
+        let mut u = if cl[fi] != class::DRY {
             vt[fi]
+        } else if near_wet {
+            dry_velocity(vt, cl, fi, [i, j, k], fd, fs)
+        } else {
+            0.0
         };
         // The no-inflow clamp also holds for extrapolated boundary faces.
-        if kind == BoundaryKind::NoInflowOutflow {
+        if no_inflow {
             u = if side == 0 { u.min(0.0) } else { u.max(0.0) };
         }
-        if !u.is_finite() && acc.nonfinite.is_none() {
-            acc.nonfinite = Some(fi);
-        }
-        acc.max_speed = acc.max_speed.max(u.abs());
+        #[allow(clippy::eq_op)]
+        let zero_if_finite = u - u;
+        nan_sum += zero_if_finite;
+        // Compare-and-select as in `flux_chunk` (the same values as f64::max / min / signum).
+        let au = u.abs();
+        max_speed = if au > max_speed { au } else { max_speed };
         vel_out[i] = u;
-        flux_out[i] = if u == 0.0 || !u.is_finite() {
-            if u.is_finite() { 0.0 } else { u }
-        } else if kind.is_closed() {
+        flux_out[i] = if u == 0.0 || closed {
             0.0
         } else {
-            let cr = (u.abs() * cr_per_u).min(1.0);
-            let sign = u.signum();
+            let cr = au * cr_per_u;
+            let cr = if cr < 1.0 { cr } else { 1.0 };
+            let sign = if u > 0.0 { 1.0 } else { -1.0 };
             if (side == 0) == (u > 0.0) {
                 // Inflow: the donor is the ghost beyond the side.
-                if kind == BoundaryKind::FreeInflowOutflow {
-                    sign * frac[i] * cr
-                } else {
-                    0.0
-                }
+                if free { sign * frac[i] * cr } else { 0.0 }
             } else if state[i] == FULL {
                 sign * cr
             } else if frac[i] <= 0.0 {
@@ -284,6 +284,19 @@ fn side_row<const D: usize>(
                 face_flux::<D>(inp, [i, j, k], u)
             }
         };
+    }
+    acc.max_speed = max_speed;
+    // NaN != 0: some velocity is not finite. Its face carries the velocity as its flux
+    // (what `face_flux` gives), and the first such face is reported.
+    if nan_sum != 0.0 {
+        for (fq, &u) in flux_out.iter_mut().zip(vel_out.iter()) {
+            if !u.is_finite() {
+                *fq = u;
+            }
+        }
+        if acc.nonfinite.is_none() {
+            acc.nonfinite = vel_out.iter().position(|u| !u.is_finite()).map(|i| fi0 + i);
+        }
     }
 }
 
