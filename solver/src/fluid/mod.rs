@@ -65,12 +65,18 @@
 //! checksum of the fields to check it). The three components of the momentum pass, and
 //! those of the flux pass, run at once. The momentum loop takes its x-neighbours from one
 //! window per array (constant offsets from one base register), and the hot loops select with
-//! plain comparisons where `f64::max`/`min`/`signum` would give the same values. Measured
-//! with callgrind: 664 -> 520 -> 508 instructions per cell-step at the seed tank with 6 mm
+//! plain comparisons where `f64::max`/`min`/`signum` would give the same values. The cell
+//! update runs as two loops per row (net limited inflow into a scratch, then the cell
+//! states) so that each loop's addresses fit the registers, rows on open sides included
+//! (ghost donors; the side books in the old order); the hot loops test finiteness once per
+//! row (a running sum of `u - u`) and index exact-length shifted slices. Measured with
+//! callgrind: 664 -> 520 -> 508 -> 416 instructions per cell-step at the seed tank with 6 mm
 //! cells. Tried and rejected: splitting the
 //! momentum loop into blocks so that it vectorises (LLVM's cost model still declines for
 //! SSE2, the default x86-64 target; it vectorises for AVX2), the same x-windows in the cell
-//! update (more instructions, not fewer), and rounding-level rewrites of
+//! update while it was one loop (more instructions, not fewer), the two-loop split in the
+//! momentum pass (more instructions: that loop is bound by its arithmetic), and rounding-level
+//! rewrites of
 //! the bulk-viscous pressure (they change the last bits, and the dam-break column height,
 //! which is sensitive to those, moved by 0.02; see `tests/fluid_dam_break.rs`).
 //!

@@ -446,7 +446,7 @@ pub struct CellChunk<'a> {
     pub pmom: &'a mut [f64],
     /// Cell state.
     pub state: &'a mut [u8],
-    /// Net limited inflow `[dv, dm]` per cell, scratch (see [`net_inflow`]).
+    /// Net limited inflow `[dv, dm]` per cell, scratch (written by the update's first loop).
     pub inflow: &'a mut [[f64; 2]],
     /// Ghost donors `[1, inflow density]` beyond the open sides of one row (low y, high y,
     /// low z, high z; `n[0]` each), scratch.
