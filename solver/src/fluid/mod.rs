@@ -65,12 +65,18 @@
 //! checksum of the fields to check it). The three components of the momentum pass, and
 //! those of the flux pass, run at once. The momentum loop takes its x-neighbours from one
 //! window per array (constant offsets from one base register), and the hot loops select with
-//! plain comparisons where `f64::max`/`min`/`signum` would give the same values. Measured
-//! with callgrind: 664 -> 520 -> 508 instructions per cell-step at the seed tank with 6 mm
+//! plain comparisons where `f64::max`/`min`/`signum` would give the same values. The cell
+//! update runs as two loops per row (net limited inflow into a scratch, then the cell
+//! states) so that each loop's addresses fit the registers, rows on open sides included
+//! (ghost donors; the side books in the old order); the hot loops test finiteness once per
+//! row (a running sum of `u - u`) and index exact-length shifted slices. Measured with
+//! callgrind: 664 -> 520 -> 508 -> 416 instructions per cell-step at the seed tank with 6 mm
 //! cells. Tried and rejected: splitting the
 //! momentum loop into blocks so that it vectorises (LLVM's cost model still declines for
 //! SSE2, the default x86-64 target; it vectorises for AVX2), the same x-windows in the cell
-//! update (more instructions, not fewer), and rounding-level rewrites of
+//! update while it was one loop (more instructions, not fewer), the two-loop split in the
+//! momentum pass (more instructions: that loop is bound by its arithmetic), and rounding-level
+//! rewrites of
 //! the bulk-viscous pressure (they change the last bits, and the dam-break column height,
 //! which is sensitive to those, moved by 0.02; see `tests/fluid_dam_break.rs`).
 //!
@@ -160,8 +166,9 @@ impl Fluid {
             rho: vec![eos.rho0; nc],
             state: vec![state::VOID; nc],
             p_ref: vec![0.0; nc],
-            scale: vec![1.0; nc],
-            srho: vec![0.0; nc],
+            limit: vec![[1.0, 0.0]; nc],
+            inflow: vec![[0.0, 0.0]; nc],
+            ghost: vec![[0.0, 0.0]; 4 * grid.n[0] * (grid.n[1] * grid.n[2]).div_ceil(ROWS_PER_CHUNK)],
             vel: Axis::ALL.map(f64s),
             vel_tmp: Axis::ALL.map(f64s),
             fext: Axis::ALL.map(f64s),
@@ -344,8 +351,9 @@ impl Fluid {
             rho,
             state,
             p_ref,
-            scale,
-            srho,
+            limit,
+            inflow,
+            ghost,
             vel,
             vel_tmp,
             fext,
@@ -495,26 +503,17 @@ impl Fluid {
         {
             let frac_ro: &[f64] = frac;
             let rho_ro: &[f64] = rho;
-            let body = |(c, (s, sr)): (usize, (&mut [f64], &mut [f64]))| {
-                transport::scale_chunk(&cinp, frac_ro, rho_ro, c * ROWS_PER_CHUNK, s, sr)
+            let body = |(c, l): (usize, &mut [[f64; 2]])| {
+                transport::scale_chunk(&cinp, frac_ro, rho_ro, c * ROWS_PER_CHUNK, l)
             };
             if parallel {
-                scale
-                    .par_chunks_mut(len)
-                    .zip(srho.par_chunks_mut(len))
-                    .enumerate()
-                    .for_each(body);
+                limit.par_chunks_mut(len).enumerate().for_each(body);
             } else {
-                scale
-                    .chunks_mut(len)
-                    .zip(srho.chunks_mut(len))
-                    .enumerate()
-                    .for_each(body);
+                limit.chunks_mut(len).enumerate().for_each(body);
             }
         }
         let eos = self.eos;
-        let scale_ro: &[f64] = scale;
-        let srho_ro: &[f64] = srho;
+        let limit_ro: &[[f64; 2]] = limit;
         let upd = &mut self.upd_acc;
         type UpdItem<'b> = (
             usize,
@@ -526,10 +525,10 @@ impl Fluid {
                     ),
                     &'b mut [u8],
                 ),
-                &'b mut UpdateAcc,
+                ((&'b mut [[f64; 2]], &'b mut [[f64; 2]]), &'b mut UpdateAcc),
             ),
         );
-        let body = |(c, ((((((m, f), r), p), pm), s), acc)): UpdItem| {
+        let body = |(c, ((((((m, f), r), p), pm), s), ((inflow, ghost), acc))): UpdItem| {
             *acc = UpdateAcc::default();
             let out = CellChunk {
                 mass: m,
@@ -538,8 +537,10 @@ impl Fluid {
                 pres: p,
                 pmom: pm,
                 state: s,
+                inflow,
+                ghost,
             };
-            transport::update_chunk(&cinp, &eos, scale_ro, srho_ro, c * ROWS_PER_CHUNK, out, acc);
+            transport::update_chunk(&cinp, &eos, limit_ro, c * ROWS_PER_CHUNK, out, acc);
         };
         if parallel {
             mass.par_chunks_mut(len)
@@ -548,7 +549,12 @@ impl Fluid {
                 .zip(pres.par_chunks_mut(len))
                 .zip(pmom.par_chunks_mut(len))
                 .zip(state.par_chunks_mut(len))
-                .zip(upd.par_iter_mut())
+                .zip(
+                    inflow
+                        .par_chunks_mut(len)
+                        .zip(ghost.par_chunks_mut(4 * row))
+                        .zip(upd.par_iter_mut()),
+                )
                 .enumerate()
                 .for_each(body);
         } else {
@@ -558,7 +564,12 @@ impl Fluid {
                 .zip(pres.chunks_mut(len))
                 .zip(pmom.chunks_mut(len))
                 .zip(state.chunks_mut(len))
-                .zip(upd.iter_mut())
+                .zip(
+                    inflow
+                        .chunks_mut(len)
+                        .zip(ghost.chunks_mut(4 * row))
+                        .zip(upd.iter_mut()),
+                )
                 .enumerate()
                 .for_each(body);
         }
