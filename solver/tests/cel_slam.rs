@@ -98,7 +98,8 @@ fn slam(cells_per_radius: usize, sound_speed: f64) -> Vec<(f64, f64)> {
         spec.damping_ratio = v;
     }
     let mut params = CouplingParams::from_spec(&spec, RHO, sound_speed, h);
-    // SLAM_SINGLE=1: the single-spring coupling option (its entry peak is measured, not asserted).
+    // SLAM_SINGLE=1: the single-spring coupling option instead of the default (a probe run by
+    // hand; the assertions below are the reference's either way).
     if env("SLAM_SINGLE").is_some_and(|v| v != 0.0) {
         params = params.with_single_spring();
     }

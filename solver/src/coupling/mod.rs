@@ -44,7 +44,7 @@
 //! offset sets where along the normal the water's velocity is matched to the solid's; the
 //! stencil's faces are mass-weighted, so the matching point sits outward of q by up to the
 //! cut cell's missing water. Measured (`cel_slam` with `SLAM_CPR`, `SLAM_OFFSET`,
-//! `SLAM_SPLIT`; `cel_float` with `FLOAT_OFFSET`; session 4):
+//! `SLAM_SINGLE`; `cel_float` with `FLOAT_OFFSET`; session 4):
 //!
 //! | coupling | slamming peak C at R/6, R/12, R/24 (1.06 +- 0.2) | float error s = 0.5 / 0.9 at R/4 (5 %) |
 //! | --- | --- | --- |

@@ -108,6 +108,20 @@ fn frobenius(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
     a.component_mul(b).sum()
 }
 
+/// Writes the symmetric Kirchhoff stress `tau` (Pa) into `out` in Voigt order
+/// (xx, yy, zz, yz, xz, xy), the history's stress slots.
+#[inline]
+fn store_voigt(out: &mut [f64], tau: &Matrix3<f64>) {
+    out.copy_from_slice(&[
+        tau[(0, 0)],
+        tau[(1, 1)],
+        tau[(2, 2)],
+        tau[(1, 2)],
+        tau[(0, 2)],
+        tau[(0, 1)],
+    ]);
+}
+
 impl ElementKernel<'_> {
     /// Evaluates every element at the current positions `x, y, z` (m) into `buf`, advancing
     /// the Prony variables with `self.coefficients`.
@@ -153,6 +167,19 @@ impl ElementKernel<'_> {
         })
     }
 
+    /// Volume ratios of element `e`'s eight corners, current over reference corner
+    /// Jacobian (-), at the node coordinates `xs`; all 1 when neither the corner check nor
+    /// the distortion control needs them.
+    #[inline]
+    fn corner_ratios(&self, e: usize, xs: &[[f64; 3]; 8]) -> [f64; 8] {
+        if !(self.check_corners || self.distortion_threshold.is_some()) {
+            return [1.0; 8];
+        }
+        let cj = corner_jacobians(xs);
+        let cj0 = &self.geometry.corner_jacobian[8 * e..8 * e + 8];
+        std::array::from_fn(|a| cj[a] / cj0[a])
+    }
+
     #[inline]
     fn element(
         &self,
@@ -171,12 +198,7 @@ impl ElementKernel<'_> {
         let f = deformation_gradient(&xs, b0);
         let j = f.determinant();
         let mut ratio = j;
-        let mut corner_ratio = [1.0; 8];
-        if self.check_corners || self.distortion_threshold.is_some() {
-            let cj = corner_jacobians(&xs);
-            let cj0 = &g.corner_jacobian[8 * e..8 * e + 8];
-            corner_ratio = std::array::from_fn(|a| cj[a] / cj0[a]);
-        }
+        let corner_ratio = self.corner_ratios(e, &xs);
         if self.check_corners {
             for r in corner_ratio {
                 ratio = ratio.min(r);
@@ -217,14 +239,7 @@ impl ElementKernel<'_> {
                 history[9 + 3 * r + c] = p[(r, c)];
             }
         }
-        history[18..24].copy_from_slice(&[
-            tau[(0, 0)],
-            tau[(1, 1)],
-            tau[(2, 2)],
-            tau[(1, 2)],
-            tau[(0, 2)],
-            tau[(0, 1)],
-        ]);
+        store_voigt(&mut history[18..24], &tau);
         scalars[S_STORED] = v0 * self.model.stored_energy(&f, state);
         scalars[S_HOURGLASS] = e_hg;
         scalars[S_WORK] += dw;
@@ -269,12 +284,7 @@ impl ElementKernel<'_> {
         }
         let j_bar = volume / v0;
         ratio = ratio.min(j_bar);
-        let mut corner_ratio = [1.0; 8];
-        if self.check_corners || self.distortion_threshold.is_some() {
-            let cj = corner_jacobians(&xs);
-            let cj0 = &g.corner_jacobian[8 * e..8 * e + 8];
-            corner_ratio = std::array::from_fn(|a| cj[a] / cj0[a]);
-        }
+        let corner_ratio = self.corner_ratios(e, &xs);
         if self.check_corners {
             for r in corner_ratio {
                 ratio = ratio.min(r);
@@ -343,14 +353,7 @@ impl ElementKernel<'_> {
                 history[3 * r + c] = f_mean[(r, c)];
             }
         }
-        history[18..24].copy_from_slice(&[
-            tau_mean[(0, 0)],
-            tau_mean[(1, 1)],
-            tau_mean[(2, 2)],
-            tau_mean[(1, 2)],
-            tau_mean[(0, 2)],
-            tau_mean[(0, 1)],
-        ]);
+        store_voigt(&mut history[18..24], &tau_mean);
         scalars[S_STORED] = stored;
         scalars[S_HOURGLASS] = e_dc;
         scalars[S_WORK] += dw;

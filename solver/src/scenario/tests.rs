@@ -29,6 +29,21 @@ fn unknown_and_out_of_range_fields_are_named() {
     assert_eq!(err.field(), Some("water.sound_speed"));
 }
 
+/// The coupling's numerical choices are scenario fields, range-checked with the field named.
+#[test]
+fn coupling_numerics_are_range_checked() {
+    let ok = Scenario::from_toml_str("[coupling]\nsplit_stencil = false\nsample_offset = -0.1\n").unwrap();
+    assert!(!ok.coupling.split_stencil);
+    for (body, field) in [
+        (r#"{"coupling": {"wet_on": 0.2, "wet_off": 0.3}}"#, "coupling.wet_off"),
+        (r#"{"coupling": {"wet_on": 1.5}}"#, "coupling.wet_on"),
+        (r#"{"coupling": {"sample_offset": -2}}"#, "coupling.sample_offset"),
+    ] {
+        let err = Scenario::from_json_str(body).unwrap_err();
+        assert_eq!(err.field(), Some(field), "{body}");
+    }
+}
+
 #[test]
 fn toml_and_json_round_trip() {
     let mut s = Scenario {
