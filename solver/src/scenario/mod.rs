@@ -408,7 +408,14 @@ impl Default for Scenario {
 impl Scenario {
     /// Parses TOML; unknown fields and type errors name the field.
     pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
-        let s: Self = toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+        let mut s: Self = toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+        let given = toml::from_str::<toml::Table>(text)
+            .ok()
+            .and_then(|t| t.get("outputs")?.get("snapshot_times").cloned())
+            .is_some();
+        if !given {
+            s.trim_default_snapshots();
+        }
         s.validate()?;
         Ok(s)
     }
@@ -424,9 +431,21 @@ impl Scenario {
     pub fn from_overrides(overrides: &serde_json::Value) -> Result<Self, ScenarioError> {
         let mut base = serde_json::to_value(Self::default()).expect("the default scenario serialises");
         merge_json(&mut base, overrides)?;
-        let s: Self = serde_json::from_value(base).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+        let mut s: Self = serde_json::from_value(base).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+        if overrides.pointer("/outputs/snapshot_times").is_none() {
+            s.trim_default_snapshots();
+        }
         s.validate()?;
         Ok(s)
+    }
+
+    /// Drops the default snapshot times that fall after the end of a shortened run: a file
+    /// that sets `duration` below 20 ms without listing `outputs.snapshot_times` runs with the
+    /// defaults that fit. Times the input lists itself are validated as given (an error names
+    /// the one after the end).
+    fn trim_default_snapshots(&mut self) {
+        let end = self.duration;
+        self.outputs.snapshot_times.retain(|&t| t <= end);
     }
 
     /// The scenario the physics runs: extensions applied (the recorded V0 corrected for a

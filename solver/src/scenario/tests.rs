@@ -138,3 +138,17 @@ fn outcome_observation_delay_field() {
         assert_eq!(err.field(), Some("outputs.outcome_observation_delay"), "{bad}");
     }
 }
+
+/// A short run that does not list its snapshots keeps the default ones that fit; a listed
+/// time after the end is still an error naming it.
+#[test]
+fn default_snapshots_after_a_short_duration_are_dropped() {
+    let s = Scenario::from_toml_str("duration = 0.008\n").unwrap();
+    assert_eq!(s.outputs.snapshot_times, vec![0.0025, 0.005, 0.0075]);
+    let s = Scenario::from_json_str(r#"{"duration": 0.006}"#).unwrap();
+    assert_eq!(s.outputs.snapshot_times, vec![0.0025, 0.005]);
+    let err = Scenario::from_toml_str("duration = 0.008\n[outputs]\nsnapshot_times = [0.005, 0.01]\n").unwrap_err();
+    assert_eq!(err.field(), Some("outputs.snapshot_times[1]"));
+    let err = Scenario::from_json_str(r#"{"duration": 0.008, "outputs": {"snapshot_times": [0.02]}}"#).unwrap_err();
+    assert_eq!(err.field(), Some("outputs.snapshot_times[0]"));
+}
