@@ -125,8 +125,13 @@ impl Model for SolverModel {
         // some depend on the case (the sound speed must be at least 10 V0).
         let mut base = serde_json::to_value(Scenario::default()).expect("the default scenario serialises");
         merge_json(&mut base, &Value::Object(o)).map_err(|e| field_error(&e))?;
-        let scenario: Scenario =
+        let mut scenario: Scenario =
             serde_json::from_value(base).map_err(|e| field_error(&ScenarioError::Parse(e.to_string())))?;
+        // As the scenario parsers: a sweep that shortens the run keeps the default snapshots
+        // that fit.
+        if overrides.get("outputs").and_then(|o| o.get("snapshot_times")).is_none() {
+            scenario.drop_snapshots_after_end();
+        }
         match serde_json::to_value(&scenario) {
             Ok(Value::Object(m)) => Ok(m),
             _ => Err(FieldError::new("", "the scenario does not serialise to an object")),

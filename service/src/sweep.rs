@@ -579,6 +579,23 @@ mod tests {
         assert_ne!(s.cases[0].input_hash, s.cases[2].input_hash);
     }
 
+    /// A sweep that shortens the run keeps the default snapshots that fit; listed snapshot
+    /// times after the end are rejected with the field named.
+    #[test]
+    fn short_runs_keep_the_default_snapshots_that_fit() {
+        let text = r#"{"name": "short", "scenario": {"model": "cel", "duration": 0.008},
+            "cases": [{"v0": 10, "beta": 20}]}"#;
+        let s = from_json(text, &models(), &Limits::default()).unwrap();
+        let times = &s.cases[0].case.scenario["outputs"]["snapshot_times"];
+        assert_eq!(times, &serde_json::json!([0.0025, 0.005, 0.0075]));
+        let listed = text.replace(
+            r#""duration": 0.008"#,
+            r#""duration": 0.008, "outputs": {"snapshot_times": [0.02]}"#,
+        );
+        let e = from_json(&listed, &models(), &Limits::default()).unwrap_err();
+        assert!(e.field.contains("snapshot_times"), "{e}");
+    }
+
     #[test]
     fn fields_are_named() {
         let m = models();

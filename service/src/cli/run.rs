@@ -150,8 +150,7 @@ pub fn scenario_from_args(args: &RunArgs) -> anyhow::Result<Scenario> {
     merge_json(&mut value, &Value::Object(over))?;
     let mut s: Scenario = serde_json::from_value(value).context("invalid scenario")?;
     // Snapshots after the end of a shortened run are dropped rather than rejected.
-    let duration = s.duration;
-    s.outputs.snapshot_times.retain(|&t| t <= duration);
+    s.drop_snapshots_after_end();
     s.validate()?;
     Ok(s)
 }

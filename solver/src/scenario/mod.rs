@@ -414,7 +414,7 @@ impl Scenario {
             .and_then(|t| t.get("outputs")?.get("snapshot_times").cloned())
             .is_some();
         if !given {
-            s.trim_default_snapshots();
+            s.drop_snapshots_after_end();
         }
         s.validate()?;
         Ok(s)
@@ -433,17 +433,17 @@ impl Scenario {
         merge_json(&mut base, overrides)?;
         let mut s: Self = serde_json::from_value(base).map_err(|e| ScenarioError::Parse(e.to_string()))?;
         if overrides.pointer("/outputs/snapshot_times").is_none() {
-            s.trim_default_snapshots();
+            s.drop_snapshots_after_end();
         }
         s.validate()?;
         Ok(s)
     }
 
-    /// Drops the default snapshot times that fall after the end of a shortened run: a file
-    /// that sets `duration` below 20 ms without listing `outputs.snapshot_times` runs with the
-    /// defaults that fit. Times the input lists itself are validated as given (an error names
-    /// the one after the end).
-    fn trim_default_snapshots(&mut self) {
+    /// Drops the snapshot times after the end of the run. The parsers call it when the input
+    /// does not list `outputs.snapshot_times`, so that a run shortened below 20 ms keeps the
+    /// default snapshots that fit; times the input lists itself are validated as given (an
+    /// error names the one after the end).
+    pub fn drop_snapshots_after_end(&mut self) {
         let end = self.duration;
         self.outputs.snapshot_times.retain(|&t| t <= end);
     }
