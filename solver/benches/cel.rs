@@ -11,13 +11,15 @@
 //!
 //! Flags: `--c M/S` sound speed (default physical), `--h M` mesh size (default 6 mm),
 //! `--duration S` (default 0.1), `--settle` (stop once the outcome is settled),
-//! `--out DIR` (write each case's outputs under DIR).
+//! `--out DIR` (write each case's outputs under DIR), `--water-h M` (water cells apart from the
+//! sphere's mesh), `--coupling penalty|cut-cell|both` (default: the scenario's default; `both`
+//! runs every case with each, one row each, for the cost comparison).
 use std::io::Write;
 use std::path::PathBuf;
 
 use ricochet_solver::cel::{CelReport, run_detailed};
 use ricochet_solver::run::RunControl;
-use ricochet_solver::scenario::Scenario;
+use ricochet_solver::scenario::{CouplingKind, Scenario};
 
 struct Flags {
     part: String,
@@ -27,6 +29,8 @@ struct Flags {
     settle: bool,
     fine: bool,
     out: Option<PathBuf>,
+    water_mesh: Option<f64>,
+    couplings: Vec<CouplingKind>,
 }
 
 fn flags() -> Flags {
@@ -46,6 +50,14 @@ fn flags() -> Flags {
         settle: args.iter().any(|a| a == "--settle"),
         fine: args.iter().any(|a| a == "--fine"),
         out: value("--out").map(PathBuf::from),
+        water_mesh: value("--water-h").map(|v| v.parse().expect("a number")),
+        couplings: match value("--coupling").as_deref() {
+            None => vec![CouplingKind::default()],
+            Some("penalty") => vec![CouplingKind::Penalty],
+            Some("cut-cell") => vec![CouplingKind::CutCell],
+            Some("both") => vec![CouplingKind::Penalty, CouplingKind::CutCell],
+            Some(other) => panic!("--coupling: expected penalty, cut-cell or both, got {other}"),
+        },
     }
 }
 
@@ -54,7 +66,7 @@ fn scenario(f: &Flags, v0: f64, beta: f64, h: f64) -> Scenario {
     s.impact.v0 = v0;
     s.impact.beta = beta;
     s.sphere.mesh_size = h;
-    s.tank.mesh_size = h;
+    s.tank.mesh_size = f.water_mesh.unwrap_or(h);
     s.water.sound_speed = f.sound_speed;
     s.duration = f.duration;
     s.stop_when_settled = f.settle;
@@ -89,7 +101,28 @@ fn row(name: &str, s: &Scenario, expected: &str, r: &CelReport) -> String {
 }
 
 fn run(f: &Flags, name: &str, s: &Scenario, expected: &str) {
-    let out = f.out.as_ref().map(|d| d.join(name));
+    for &kind in &f.couplings {
+        let mut s = s.clone();
+        s.coupling.kind = kind;
+        let label = if f.couplings.len() > 1 {
+            format!("{name} ({})", coupling_name(kind))
+        } else {
+            name.to_string()
+        };
+        run_one(f, &label, &s, expected);
+    }
+}
+
+fn coupling_name(kind: CouplingKind) -> &'static str {
+    match kind {
+        CouplingKind::Penalty => "penalty",
+        CouplingKind::CutCell => "cut-cell",
+    }
+}
+
+fn run_one(f: &Flags, name: &str, s: &Scenario, expected: &str) {
+    let out = f.out.as_ref().map(|d| d.join(name.replace(' ', "-")));
+    let s = s;
     match run_detailed(s, &RunControl::default(), out.as_deref()) {
         Ok(r) => println!("{}", row(name, s, expected, &r)),
         Err(e) => println!(
@@ -105,8 +138,9 @@ fn run(f: &Flags, name: &str, s: &Scenario, expected: &str) {
 fn main() {
     let f = flags();
     println!(
-        "CEL benchmark `{}`: sound speed {} m/s, duration {} ms, stop when settled: {}, threads {}",
+        "CEL benchmark `{}`: coupling {:?}, sound speed {} m/s, duration {} ms, stop when settled: {}, threads {}",
         f.part,
+        f.couplings.iter().map(|&k| coupling_name(k)).collect::<Vec<_>>(),
         f.sound_speed,
         f.duration * 1e3,
         f.settle,

@@ -43,7 +43,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use crate::coupling::Coupling;
+use crate::coupling::{Coupling, CutCellCoupling};
 use crate::fem::{Body, LagrangianBody};
 use crate::fluid::Fluid;
 use crate::metrics::{Sample, Summary, TimeSeries, settled_outcome_for};
@@ -138,6 +138,7 @@ pub struct CelSimulation {
     body: Body,
     water: Fluid,
     coupling: Coupling,
+    cut: Option<CutCellCoupling>,
     time: f64,
     steps: u64,
     dt_prev: f64,
@@ -151,7 +152,12 @@ pub struct CelSimulation {
 impl CelSimulation {
     /// A simulation of a built model; `radius` (m) of the undeformed sphere.
     pub fn new(model: CelModel, radius: f64) -> Self {
-        let CelModel { body, water, coupling } = model;
+        let CelModel {
+            body,
+            water,
+            coupling,
+            cut,
+        } = model;
         let mirror = body.mesh().mirror_factor();
         let weight = body.metrics().mass * water.config().gravity[1].abs();
         let wl = water.ledger();
@@ -159,6 +165,7 @@ impl CelSimulation {
             body,
             water,
             coupling,
+            cut,
             time: 0.0,
             steps: 0,
             dt_prev: 0.0,
@@ -192,9 +199,14 @@ impl CelSimulation {
         &self.water
     }
 
-    /// The coupling.
+    /// The penalty coupling.
     pub fn coupling(&self) -> &Coupling {
         &self.coupling
+    }
+
+    /// The cut-cell coupling, when the scenario chose it.
+    pub fn cut_cell(&self) -> Option<&CutCellCoupling> {
+        self.cut.as_ref()
     }
 
     /// Simulated time (s).
@@ -224,6 +236,18 @@ impl CelSimulation {
 
     /// One coupled step with the global stable step, at most `dt_max` (s). Returns dt (s).
     pub fn step(&mut self, dt_max: f64) -> Result<f64, RunError> {
+        if let Some(cut) = &mut self.cut {
+            cut.apply(&mut self.body, &self.water, self.dt_prev);
+            let dt = self.water.stable_dt().min(self.body.stable_dt()).min(dt_max);
+            let time = self.time;
+            self.body.step(dt).map_err(|source| RunError::Fem { time, source })?;
+            cut.step_water(&self.body, &mut self.water, dt)
+                .map_err(|source| RunError::Fluid { time, source })?;
+            self.time += dt;
+            self.steps += 1;
+            self.dt_prev = dt;
+            return Ok(dt);
+        }
         self.coupling.apply(&mut self.body, &mut self.water, self.dt_prev);
         let dt = self
             .water
@@ -242,19 +266,47 @@ impl CelSimulation {
 
     /// Coupling force on the whole sphere (N).
     pub fn coupling_force(&self) -> [f64; 3] {
-        self.coupling.ledger().force_on_solid.map(|f| f * self.mirror)
+        let f = match &self.cut {
+            Some(cut) => cut.ledger().force_on_solid,
+            None => self.coupling.ledger().force_on_solid,
+        };
+        f.map(|f| f * self.mirror)
+    }
+
+    /// Work done on the water by the sphere so far (J, simulated half): the penalty
+    /// coupling's booked work, or with cut cells the water's energy change plus its viscous
+    /// dissipation (module docs of [`crate::coupling::cut_cell`]).
+    fn water_work(&self) -> f64 {
+        let wl = self.water.ledger();
+        match &self.cut {
+            Some(_) => wl.total_energy() - self.water_energy0 + wl.viscous_dissipation,
+            None => wl.external_work,
+        }
+    }
+
+    /// Whether the water pushes on the sphere now (before the force threshold).
+    fn pressing(&self) -> bool {
+        match &self.cut {
+            Some(cut) => cut.ledger().pressing_faces > 0,
+            None => self.coupling.ledger().pressing_points > 0,
+        }
     }
 
     /// The state now as a sample of the whole sphere (module docs).
     pub fn sample(&self) -> Sample {
         let m = self.body.metrics();
         let led = self.body.ledger();
-        let wl = self.water.ledger();
+        
         let f = self.coupling_force();
         let force = f[0].hypot(f[1]);
         let k = self.mirror;
-        let energy_error =
-            k * ((led.total - led.initial_total) + wl.external_work + self.coupling.ledger().interface_work);
+        let interface = if self.cut.is_some() {
+            0.0
+        } else {
+            self.coupling.ledger().interface_work
+        };
+        let water_work = self.water_work();
+        let energy_error = k * ((led.total - led.initial_total) + water_work + interface);
         Sample {
             time: self.time,
             position: [m.centre_of_mass[0], m.centre_of_mass[1]],
@@ -266,9 +318,9 @@ impl CelSimulation {
             strain: k * led.strain,
             viscous_dissipation: k * led.viscous_dissipation,
             hourglass: k * led.hourglass,
-            water_energy: k * wl.external_work,
+            water_energy: k * water_work,
             coupling_force: [f[0], f[1]],
-            contact: self.coupling.ledger().pressing_points > 0 && force > CONTACT_FORCE_FRACTION * self.weight,
+            contact: self.pressing() && force > CONTACT_FORCE_FRACTION * self.weight,
             aspect_ratio: m.aspect_ratio,
             energy_error,
         }
@@ -287,7 +339,7 @@ impl CelSimulation {
             leaked_mass: self.leaked_mass(),
             penalty_energy: cl.penalty_energy,
             interface_work: cl.interface_work,
-            water_work: wl.external_work,
+            water_work: self.water_work(),
             water_energy_change: wl.total_energy() - self.water_energy0,
             dropped_impulse: norm(wl.dropped_impulse),
             unapplied_impulse: norm(cl.unapplied_impulse),

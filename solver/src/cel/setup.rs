@@ -14,12 +14,12 @@
 //! * Coupling: n x n points per surface face with n = max(coupling.points_per_edge,
 //!   ceil(2 a / h)) (at most 8), a the mean surface face edge and h the cell, so points are
 //!   at most half a cell apart however coarse the sphere mesh is.
-use crate::coupling::{Coupling, CouplingParams};
+use crate::coupling::{Coupling, CouplingParams, CutCellCoupling};
 use crate::fem::{Body, FemError, LagrangianBody, RigidBody, RigidOptions, Solid, SolidOptions, WATER_DENSITY};
 use crate::fluid::{self, Fluid, FluidConfig, SoundSpeed, WaterProperties};
 use crate::mesh::{SphereMesh, SphereMeshSpec};
 use crate::run::RunError;
-use crate::scenario::{BoundaryKind, Scenario, ScenarioError};
+use crate::scenario::{BoundaryKind, CouplingKind, Scenario, ScenarioError};
 
 /// The coupled model of a scenario, at t = 0.
 #[derive(Debug)]
@@ -28,8 +28,11 @@ pub struct CelModel {
     pub body: Body,
     /// The water (half tank).
     pub water: Fluid,
-    /// The coupling.
+    /// The penalty coupling (its points; applied when `cut` is `None`).
     pub coupling: Coupling,
+    /// The cut-cell coupling, when the scenario chooses it (the water is then already carved
+    /// out of the sphere's volume).
+    pub cut: Option<CutCellCoupling>,
 }
 
 fn boundary(kind: BoundaryKind) -> fluid::BoundaryKind {
@@ -153,11 +156,17 @@ pub fn build(s: &Scenario) -> Result<CelModel, RunError> {
             reason: "the CEL model is a half model: z = 0 must be a symmetry plane".into(),
         }));
     }
-    let water = build_water(s)?;
+    let mut water = build_water(s)?;
     let body = build_body(s)?;
     let h = water.grid().h;
     let params = CouplingParams::from_spec(&s.coupling, water.eos().rho0, water.eos().c, h);
     let n = points_per_edge(&body, s.coupling.points_per_edge, h);
     let coupling = Coupling::new(&body, n, params);
-    Ok(CelModel { body, water, coupling })
+    let cut = (s.coupling.kind == CouplingKind::CutCell).then(|| CutCellCoupling::new(&body, &mut water));
+    Ok(CelModel {
+        body,
+        water,
+        coupling,
+        cut,
+    })
 }

@@ -87,6 +87,7 @@
 pub mod boundary;
 pub mod config;
 pub mod coupling;
+pub mod cut;
 pub mod eos;
 pub mod error;
 pub mod grid;
@@ -101,6 +102,7 @@ pub mod vof;
 pub use boundary::{Boundaries, BoundaryKind};
 pub use config::{FluidConfig, PHYSICAL_SOUND_SPEED, SoundSpeed, Transport, WaterProperties};
 pub use coupling::FluidSample;
+pub use cut::SolidFractions;
 pub use eos::Eos;
 pub use error::FluidError;
 pub use grid::{Axis, Grid};
@@ -143,6 +145,10 @@ pub struct Fluid {
     /// Per-chunk results of the flux pass, one array per component.
     flux_acc: [Vec<FluxAcc>; 3],
     upd_acc: Vec<UpdateAcc>,
+    /// Scratch and merge memory of the cut-cell update ([`cut`]).
+    cut: cut::CutScratch,
+    /// Impulse the water received through obstructed faces so far (N s): minus the body's.
+    cut_impulse: [f64; 3],
 }
 
 impl Fluid {
@@ -208,6 +214,8 @@ impl Fluid {
             ],
             flux_acc: std::array::from_fn(|_| vec![FluxAcc::default(); max_face_chunks]),
             upd_acc: vec![UpdateAcc::default(); cell_chunks],
+            cut: cut::CutScratch::default(),
+            cut_impulse: [0.0; 3],
         };
         fluid.refresh_cells();
         Ok(fluid)
@@ -323,6 +331,62 @@ impl Fluid {
     /// [`FluidError::NonFinite`] naming the face or cell if a value stops being finite; after an
     /// error the state is not meaningful. Allocates nothing.
     pub fn step(&mut self, dt: f64) -> Result<(), FluidError> {
+        self.step_inner(dt, None)
+    }
+
+    /// Advance the water by `dt` (s) while a body moves from the fractions `old` to `new`
+    /// (cut cells, [`cut`]): the water keeps out of the body's volume and pushes on it
+    /// through [`Fluid::obstruction_force`]. Errors as [`Fluid::step`].
+    pub fn step_cut(&mut self, dt: f64, old: &SolidFractions, new: &SolidFractions) -> Result<(), FluidError> {
+        self.step_inner(dt, Some((old, new)))
+    }
+
+    /// Impulse (N s) the water received through obstructed faces so far: minus the body's.
+    pub fn obstruction_impulse(&self) -> [f64; 3] {
+        self.cut_impulse
+    }
+
+    /// The force (N, along +axis) the water exerts on a body with fractions `fr` through the
+    /// `axis`-face `f` (global face coordinates) in the next step, `None` where it exerts none
+    /// ([`cut::obstruction_force`]): what the next [`Fluid::step_cut`] with `old = fr` takes
+    /// from the water's momentum.
+    pub fn obstruction_force(&self, fr: &SolidFractions, axis: Axis, f: [usize; 3]) -> Option<f64> {
+        let h = self.grid.h;
+        let m_tiny = DRY_FACE_FRACTION * self.eos.rho0 * h * h * h;
+        cut::obstruction_force(fr, self.grid.n, h, m_tiny, &self.buf.mass, &self.buf.pmom, axis.index(), f)
+            .map(|(force, _)| force)
+    }
+
+    /// Remove the water from a body's volume, for a body placed in the water at the start:
+    /// each cell keeps the share of its water that fits its open volume, at the same density
+    /// (so a hydrostatic column stays hydrostatic), and its `alpha` becomes the water's share
+    /// of the open volume.
+    pub fn carve(&mut self, fr: &SolidFractions) {
+        let v = self.grid.cell_volume();
+        for c in cut::box_cells(fr.lo, std::array::from_fn(|k| fr.lo[k] + fr.dims[k])) {
+            let ci = self.grid.cell_index(c[0], c[1], c[2]);
+            let theta = fr.open_at(c);
+            if theta >= 1.0 {
+                continue;
+            }
+            let alpha = self.buf.frac[ci];
+            let water = alpha.min(theta);
+            let mass = if alpha > 0.0 { self.buf.mass[ci] * water / alpha } else { 0.0 };
+            self.buf.mass[ci] = mass;
+            let (f, r, p, st) = if theta > 0.0 {
+                classify(&self.eos, theta * v, mass, water / theta)
+            } else {
+                classify(&self.eos, v, 0.0, 0.0)
+            };
+            self.buf.frac[ci] = f;
+            self.buf.rho[ci] = r;
+            self.buf.pres[ci] = p;
+            self.buf.pmom[ci] = p;
+            self.buf.state[ci] = st;
+        }
+    }
+
+    fn step_inner(&mut self, dt: f64, cut_fr: Option<(&SolidFractions, &SolidFractions)>) -> Result<(), FluidError> {
         let limit = self.stable_dt_limit();
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(FluidError::InvalidConfig {
@@ -431,6 +495,12 @@ impl Fluid {
             tot.viscous += visc0;
             tot.viscous += visc1;
             tot.viscous += visc2;
+            if let Some((old, _)) = cut_fr {
+                let imp = cut::correct_momentum(old, n, h, dt, mprm.m_tiny, mass, pmom, [vt0, vt1, vt2]);
+                for a in 0..3 {
+                    self.cut_impulse[a] += imp[a];
+                }
+            }
             // Coupling forces, only on the faces they touch.
             let ff = &mut self.force_faces;
             let res = [
@@ -484,6 +554,10 @@ impl Fluid {
             self.max_speed[0] = r0?;
             self.max_speed[1] = r1?;
             self.max_speed[2] = r2?;
+            if let Some((old, new)) = cut_fr {
+                let (lo, hi) = cut::union_box(old, new);
+                cut::scale_fluxes(old, new, lo, hi, n, [fl0, fl1, fl2]);
+            }
         }
 
         // 3. Positivity limiter, 4. conservative update and EOS.
@@ -510,6 +584,18 @@ impl Fluid {
                 limit.par_chunks_mut(len).enumerate().for_each(body);
             } else {
                 limit.chunks_mut(len).enumerate().for_each(body);
+            }
+        }
+        if let Some((old, new)) = cut_fr {
+            let (lo, hi) = cut::union_box(old, new);
+            let cs = &mut self.cut;
+            cs.lo = lo;
+            cs.hi = hi;
+            cs.alpha_old.clear();
+            for c in cut::box_cells(lo, hi) {
+                let ci = c[0] + n[0] * (c[1] + n[1] * c[2]);
+                cut::limit_cell(old, n, c, frac, rho, [&flux[0], &flux[1], &flux[2]], limit);
+                cs.alpha_old.push(frac[ci]);
             }
         }
         let eos = self.eos;
@@ -572,6 +658,33 @@ impl Fluid {
                 )
                 .enumerate()
                 .for_each(body);
+        }
+        if let Some((old, new)) = cut_fr {
+            let cs = &mut self.cut;
+            cs.cells.clear();
+            let fl = [&flux[0][..], &flux[1][..], &flux[2][..]];
+            let ve = [&vel[0][..], &vel[1][..], &vel[2][..]];
+            for (q, c) in cut::box_cells(cs.lo, cs.hi).enumerate() {
+                let ci = c[0] + n[0] * (c[1] + n[1] * c[2]);
+                let at_open_side = (0..3).any(|a| {
+                    (c[a] == 0 && !bounds[a][0].is_closed()) || (c[a] + 1 == n[a] && !bounds[a][1].is_closed())
+                });
+                if at_open_side {
+                    continue;
+                }
+                let u = cut::cell_update(old, new, n, c, dt / h, cs.alpha_old[q], mass[ci], fl, ve, limit_ro);
+                cs.cells.push(u);
+            }
+            let vol = h * h * h;
+            let q_coeff = self.config.bulk_viscosity * self.eos.c * h;
+            cut::finish_cells(cs, &eos, vol, h, dt, q_coeff, n, |ci, m, (a, r, p, pm, st)| {
+                mass[ci] = m;
+                frac[ci] = a;
+                rho[ci] = r;
+                pres[ci] = p;
+                pmom[ci] = pm;
+                state[ci] = st;
+            });
         }
         let nchunks = (n[1] * n[2]).div_ceil(ROWS_PER_CHUNK);
         for acc in &self.upd_acc[..nchunks] {

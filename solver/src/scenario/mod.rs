@@ -292,10 +292,33 @@ pub enum Friction {
     NoSlip,
 }
 
+/// How the sphere and the water are coupled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CouplingKind {
+    /// Penalty springs at points on the sphere's surface ([`crate::coupling`]).
+    #[default]
+    Penalty,
+    /// Cut cells: the water keeps out of the sphere's volume and pushes on it through the
+    /// obstructed faces ([`crate::coupling::cut_cell`]); frictionless.
+    CutCell,
+}
+
+impl CouplingKind {
+    /// Whether this is the default (left out of a serialised scenario, so that the inputs
+    /// hash of a scenario that does not choose is the same as before the choice existed).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
 /// Sphere-water coupling.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CouplingSpec {
+    /// The coupling method; the penalty fields below apply to `penalty`.
+    #[serde(skip_serializing_if = "CouplingKind::is_default")]
+    pub kind: CouplingKind,
     /// Tangential behaviour.
     pub friction: Friction,
     /// Penalty factor PFAC (-): k = PFAC K A^2 / V.
@@ -320,6 +343,7 @@ pub struct CouplingSpec {
 impl Default for CouplingSpec {
     fn default() -> Self {
         Self {
+            kind: CouplingKind::default(),
             friction: Friction::None,
             penalty_factor: 0.1,
             damping_ratio: 0.5,
@@ -527,6 +551,13 @@ impl Scenario {
         check_range("coupling.sample_offset", c.sample_offset, -1.0, 1.0)?;
         if let Friction::Coulomb { mu } = c.friction {
             check_range("coupling.friction.mu", mu, 0.0, 10.0)?;
+        }
+        if c.kind == CouplingKind::CutCell && c.friction != Friction::None {
+            return Err(ScenarioError::Invalid {
+                field: "coupling.friction".into(),
+                value: f64::NAN,
+                reason: "the cut-cell coupling is frictionless: choose coupling.kind = \"penalty\" for friction".into(),
+            });
         }
         check_range("gravity", self.gravity, 0.0, 100.0)?;
         check_range("duration", self.duration, 1e-6, 10.0)?;
