@@ -43,8 +43,8 @@
 //! *Stencil offset* ([`CouplingParams::sample_offset`], delta = -0.25 cell by default). The
 //! offset sets where along the normal the water's velocity is matched to the solid's; the
 //! stencil's faces are mass-weighted, so the matching point sits outward of q by up to the
-//! cut cell's missing water. Measured (`cel_slam` with `SLAM_CPR`, `SLAM_OFFSET`,
-//! `SLAM_SINGLE`; `cel_float` with `FLOAT_OFFSET`; session 4):
+//! cut cell's missing water. Measured with `ricochet probe slam --cells-per-radius N
+//! --sample-offset D [--single-spring]` and `ricochet probe float --sample-offset D`:
 //!
 //! | coupling | slamming peak C at R/6, R/12, R/24 (1.06 +- 0.2) | float error s = 0.5 / 0.9 at R/4 (5 %) |
 //! | --- | --- | --- |
@@ -61,7 +61,7 @@
 //! the water creeps in unseen under a floating sphere. -0.25 is the most inward offset that
 //! floats both spheres within the reference's 5 %; its slamming peak is inside the tolerance
 //! at R/24 (the CI resolution), not at R/12: the entry force at coarse grids stays high
-//! (README, "The coupled impact (CEL): status").
+//! (docs/model/coupling.md).
 //!
 //! Stable step: each wet point's damped spring between its solid mass and the water mass
 //! it pushes; [`Coupling::stable_dt`] is 0.9 of the smallest.
