@@ -2,7 +2,8 @@
 //! sweep's page from a real server, and every phase-map picture must have been decoded
 //! (its `onload` handler records the image's natural width in the DOM).
 //!
-//! Skips, with a notice, only when chromium is not installed (`.ci/run` installs it).
+//! Skips, with a notice, only when chromium is not installed and CI is not `true`
+//! (`scripts/test.sh` installs it where it can); under `CI=true` a missing chromium fails.
 use std::path::Path;
 use std::process::Command;
 use std::time::Duration;
@@ -33,6 +34,10 @@ fn headless(browser: &Path, profile: &Path, what: &[&str], url: &str) -> std::pr
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn pages_list_sweeps_and_show_phase_maps_in_a_headless_browser() {
     let Some(browser) = chromium() else {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "CI=true: chromium (or chromium-browser) must be on PATH for the browser test"
+        );
         eprintln!("NOTICE: chromium is not installed; skipping the headless-browser check of the HTML pages");
         return;
     };
