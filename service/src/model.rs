@@ -51,7 +51,7 @@ pub fn stiffness_label(shear_modulus: Option<f64>, rigid: bool) -> String {
     }
 }
 
-/// How an impact ends (DESIGN.md section 5).
+/// How an impact ends (docs/model/design.md section 5).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, ToSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Outcome {
@@ -84,7 +84,7 @@ impl Outcome {
     }
 }
 
-/// The metrics of one run (DESIGN.md section 5). `None` where a metric is undefined for the
+/// The metrics of one run (docs/model/design.md section 5). `None` where a metric is undefined for the
 /// run (for example no exit speed for a sphere that sinks).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct Metrics {

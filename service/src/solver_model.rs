@@ -1,7 +1,7 @@
 //! The solver's impact models, `rom` and `cel`, behind the [`Model`] trait.
 //!
 //! A sweep's `scenario` table is a set of overrides of the solver's default scenario
-//! ([`ricochet_solver::scenario::Scenario`], the seed case of DESIGN.md section 3). Each case
+//! ([`ricochet_solver::scenario::Scenario`], the seed case of docs/model/design.md section 3). Each case
 //! writes its speed, angle and stiffness into `impact.v0`, `impact.beta` and
 //! `sphere.shear_modulus` / `sphere.rigid`, and the whole scenario is then validated by the
 //! solver: what is stored, hashed and run is exactly the scenario the solver sees.
@@ -179,7 +179,7 @@ mod tests {
         validate(&v, &ModelRegistry::standard(), &Limits::default())
     }
 
-    /// The resolved scenario carries the solver's defaults (DESIGN.md 3: radius 25.4 mm,
+    /// The resolved scenario carries the solver's defaults (docs/model/design.md 3: radius 25.4 mm,
     /// G = 89,170 Pa) and the case's own values.
     #[test]
     fn cases_are_resolved_into_full_scenarios() {

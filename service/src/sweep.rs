@@ -650,7 +650,7 @@ mod sweep_files {
     use super::*;
 
     /// Every file in `sweeps/` validates; the seed's Table 7 is its nine cases at the seed's
-    /// long-term modulus (DESIGN.md section 3), each angle with its own three speeds.
+    /// long-term modulus (docs/model/design.md section 3), each angle with its own three speeds.
     #[test]
     fn shipped_sweep_files_validate() {
         let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../sweeps");

@@ -33,7 +33,7 @@ const RADIUS: f64 = 0.0254;
 const RHO_SPHERE: f64 = 1050.0;
 /// Water density, kg/m^3.
 const RHO_WATER: f64 = 1000.0;
-/// The seed's long-term neo-Hookean shear modulus, Pa (DESIGN.md section 3).
+/// The seed's long-term neo-Hookean shear modulus, Pa (docs/model/design.md section 3).
 pub const DEFAULT_SHEAR_MODULUS: f64 = 89_170.0;
 /// Longest accepted `synthetic_delay`, s.
 const MAX_DELAY: f64 = 3600.0;

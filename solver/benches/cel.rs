@@ -5,7 +5,7 @@
 //!   meshes, physical sound speed 1483 m/s), 100 ms simulated unless the sphere leaves the
 //!   water box first; prints the wall time (Abaqus/Explicit: about 50 minutes on 8 cores).
 //! * `table7`: the nine cases of the seed's Table 7 at 6 mm, with the outcome the seed reports
-//!   (DESIGN.md section 3) beside each.
+//!   (docs/model/design.md section 3) beside each.
 //! * `mesh`: the seed case at 24, 12 and 6 mm (add `--fine` for 3 mm).
 //! * `rigid`: a rigid sphere of specific gravity 1.05 at 20 deg, 20.7 m/s, 6 mm.
 //!

@@ -2,7 +2,7 @@
 //!
 //! Coupled Eulerian-Lagrangian (CEL) simulation of an elastomeric sphere striking a free water
 //! surface. SI units throughout; y is up, the undisturbed surface is y = 0, the sphere travels
-//! in +x and z = 0 is the symmetry plane of the half model (see `../shared/DESIGN.md`).
+//! in +x and z = 0 is the symmetry plane of the half model (see `docs/model/design.md`).
 //!
 //! No async and no database here: the service crate drives this one.
 

@@ -284,7 +284,7 @@ viscous_dissipation_J,hourglass_J,water_energy_J,force_x_N,force_y_N,contact,asp
     }
 }
 
-/// The metrics of one run (DESIGN.md section 5; definitions in the module docs).
+/// The metrics of one run (docs/model/design.md section 5; definitions in the module docs).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     /// Skip outcome at the observation time t_obs (module docs; the seed's Figure 6).

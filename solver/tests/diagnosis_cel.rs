@@ -1,5 +1,4 @@
-//! Diagnosis with the coupled (CEL) model at coarse resolution (issue 9: "at least one test
-//! runs the diagnosis on the CEL model"): a speed bias hidden in synthetic impacts made with
+//! Diagnosis with the coupled (CEL) model at coarse resolution: a speed bias hidden in synthetic impacts made with
 //! the CEL itself must be named and its scale recovered; noise alone must name nothing.
 //!
 //! The base scenario is the cheapest CEL impact that still has the physics: 12.5 mm sphere

@@ -1,5 +1,5 @@
 //! Diagnosis with the reduced-order model: an effect hidden in synthetic measured data must
-//! be found, named and measured; noise alone must name nothing (issue 9).
+//! be found, named and measured; noise alone must name nothing.
 //!
 //! Each draw picks a cause and its parameters from a seeded random draw, generates 30
 //! measured impacts with the extended ROM at lab-like conditions (V0 12-40 m/s, beta

@@ -1,5 +1,5 @@
 //! Hydrostatic tank: the water at rest stays at rest, with `p = rho g depth` and the bottom
-//! carrying the weight (reference: `../shared/reference/README.md`, "Hydrostatic tank":
+//! carrying the weight (reference: `data/reference/README.md`, "Hydrostatic tank":
 //! pressure within 1 %, spurious speed below 1 mm/s after 0.2 s, bottom force = weight).
 
 use ricochet_solver::fluid::{Axis, Boundaries, BoundaryKind, Fluid, FluidConfig, SoundSpeed};

@@ -1,5 +1,5 @@
 //! Results do not depend on the number of threads: the same run in rayon pools of 1 and 2
-//! threads gives bit-identical fields and ledgers (DESIGN.md section 4, "Speed"; COMMON.md).
+//! threads gives bit-identical fields and ledgers (docs/model/design.md section 4, "Speed").
 //!
 //! The seed's tank at 20 mm cells (40 x 12 x 5) with the seed's boundaries, physical sound
 //! speed, hydrostatic water, a ball of water moving down at 5 m/s under the surface and a

@@ -11,7 +11,7 @@ const TARGETS: &str = include_str!("../../data/calibration/cel-table7-6mm.json")
 /// from 0.5 to 2 and sits at its lower bound, 0.5).
 const FITTED: [&str; 2] = ["flattening_stiffness_scale", "disc_pressure_coefficient"];
 
-/// The closure before the CEL calibration (session 2), for the before/after comparison.
+/// The closure before the CEL calibration, for the before/after comparison.
 fn uncalibrated() -> RomClosure {
     RomClosure {
         flattening_stiffness_scale: 0.12,

@@ -1,5 +1,5 @@
-//! The model extensions in the ROM (DESIGN.md section 7): each must change the observables
-//! measurably and in its own way, so that the diagnosis (issue 9) can tell them apart.
+//! The model extensions in the ROM (docs/model/design.md section 7): each must change the observables
+//! measurably and in its own way, so that the diagnosis can tell them apart.
 use ricochet_solver::rom::{RomClosure, run_with_closure};
 use ricochet_solver::run::{RunControl, RunReport};
 use ricochet_solver::scenario::{Extension, ModelKind, Scenario};

@@ -1,4 +1,4 @@
-//! The compliant seed sphere on the seed's Table 7 (DESIGN.md section 3).
+//! The compliant seed sphere on the seed's Table 7 (docs/model/design.md section 3).
 use ricochet_solver::metrics::Outcome;
 use ricochet_solver::rom::{RomClosure, run_with_closure};
 use ricochet_solver::run::{RunControl, RunReport};

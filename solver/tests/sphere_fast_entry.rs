@@ -3,8 +3,7 @@
 //! 400 m/s (10 V0), the first 4 ms of the entry (first contact at once).
 //!
 //! * With the one-point element (Flanagan-Belytschko hourglass control) and no distortion
-//!   control, a corner of a loaded element folds within the first millisecond (the finding of
-//!   issue 5: at 0.8 ms, det F at the element's centre still about 0.9);
+//!   control, a corner of a loaded element folds within the first millisecond (at 0.8 ms, det F at the element's centre still about 0.9);
 //! * the default solid (selective-reduced element with distortion control,
 //!   [`ricochet_solver::fem::formulation`]) carries the entry: no element inverts, the corner
 //!   volume ratios stay positive, and the coupled energy balance stays within 2 % of E0.

@@ -1,5 +1,5 @@
-//! End-to-end: `ricochet rom calibrate` on a tiny synthetic target. The CEL model does not run
-//! a full impact yet (issue 5), so the targets are the ROM itself at a known closure
+//! End-to-end: `ricochet rom calibrate` on a tiny synthetic target. The targets are the ROM
+//! itself at a known closure, so the test is quick and its answer known
 //! (`--target-model rom --target-closure`): the command must run the sweep's cases, recover
 //! the closure, write it as TOML, save the targets, and fit the saved targets (`--results`)
 //! to the same values. Bad flags fail naming the flag and the reason.

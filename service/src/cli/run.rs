@@ -17,7 +17,7 @@ use serde_json::{Value, json};
 /// Arguments of `ricochet run`.
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// Scenario file (TOML; `.json` for JSON). Defaults: the seed case (DESIGN.md section 3).
+    /// Scenario file (TOML; `.json` for JSON). Defaults: the seed case (docs/model/design.md section 3).
     pub scenario: Option<PathBuf>,
     /// Impact speed V0 (m/s).
     #[arg(long, allow_negative_numbers = true)]

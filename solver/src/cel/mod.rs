@@ -1,5 +1,5 @@
 //! The coupled Eulerian-Lagrangian impact: the half sphere, the half tank and the penalty
-//! coupling stepped together (DESIGN.md sections 3-5).
+//! coupling stepped together (docs/model/design.md sections 3-5).
 //!
 //! # One step
 //!

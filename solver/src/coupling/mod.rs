@@ -1,5 +1,5 @@
 //! Coupling of the Lagrangian sphere and the Eulerian water: penalty forces at points on the
-//! sphere's surface (DESIGN.md section 4, "Coupling"; LS-DYNA CLIS, Aquelet, Souli &
+//! sphere's surface (docs/model/design.md section 4, "Coupling"; LS-DYNA CLIS, Aquelet, Souli &
 //! Olovsson 2005; OpenRadioss /INTER/TYPE18).
 //!
 //! Per step, at each coupling point p ([`points`]) with outward normal n, area A, solid

@@ -1,5 +1,5 @@
 //! Diagnosis: measured impacts in; what the model gets wrong, the cause, the extended model
-//! and its gain out (DESIGN.md section 7).
+//! and its gain out (docs/model/design.md section 7).
 //!
 //! 1. The baseline runs at every measured condition; residuals are normalised by the
 //!    uncertainties and regressed on V0, beta and log10(G / (rho V0^2)) ([`trends`]).

@@ -1,7 +1,7 @@
 //! The Lagrangian sphere: explicit finite elements for a hyperelastic, viscoelastic ball,
 //! and its rigid limit.
 //!
-//! # Formulation (decided here, see `../shared/DESIGN.md` section 4, revised for issue 5)
+//! # Formulation (decided here, see `docs/model/design.md` section 4)
 //!
 //! 8-node hexahedra, total Lagrangian (each step F from the reference and current
 //! coordinates, so a spinning sphere is objective with no rotation update; the Prony branches

@@ -1,7 +1,7 @@
 //! # The Eulerian water
 //!
 //! A weakly compressible, viscous free-surface flow of water and void on a fixed uniform
-//! staggered (MAC) grid, stepped explicitly (DESIGN.md section 4, "Water").
+//! staggered (MAC) grid, stepped explicitly (docs/model/design.md section 4, "Water").
 //!
 //! ## Formulation
 //!
@@ -54,7 +54,7 @@
 //! sums are taken per fixed chunk of rows and added in chunk order. Results are bit-identical
 //! for any number of rayon threads.
 //!
-//! *Speed* (issue 4; figures in the README, "The Eulerian water"). Each pass has a fast
+//! *Speed* (figures in docs/benchmarks/README.md). Each pass has a fast
 //! path for the rows of faces or cells whose stencil lies inside the box (fixed strides, no
 //! ghost rules, no bounds checks) and the general per-face code near the sides. Rows of cells
 //! with no water at all ([`state::Buffers::row_void`], found at the start of each step) skip

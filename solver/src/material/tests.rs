@@ -151,7 +151,7 @@ fn single_point_relaxation_follows_g_of_t() {
     );
 }
 
-/// The seed sphere's wave speeds and moduli quoted in ../shared/reference/README.md:
+/// The seed sphere's wave speeds and moduli quoted in data/reference/README.md:
 /// c_s = 9.22 m/s long-term, 12.2 m/s instantaneous (1.761 mu).
 #[test]
 fn seed_sphere_wave_speeds() {

@@ -21,7 +21,7 @@ use crate::scenario::ScenarioError;
 ///   agreeing 6 -> 9 of 9; `tests/rom_cel_calibration.rs` checks that these are still the
 ///   optimum). The exponent was scanned from 0.5 to 2 (best cost 1555 / 1908 / 2249 / 3211 /
 ///   4144 at 0.5 / 0.75 / 1 / 1.5 / 2) and sits at its lower bound: the CEL's sphere takes a
-///   planing disc's pressure as soon as it flattens. Before (session 2): 0.12 (fitted to the
+///   planing disc's pressure as soon as it flattens. Before that calibration: 0.12 (fitted to the
 ///   paper's Table 7 pattern), 1.17 (a flat disc's drag coefficient, Hoerner) and 2 (a
 ///   judgement);
 /// * `modal_mass_scale` = 1: Lamb's n = 2 frequency;

@@ -427,7 +427,7 @@ mod tests {
     use super::*;
     use crate::material::{NeoHookean, Ogden};
 
-    /// Lamb's n = 2 frequencies from ../shared/reference/README.md, 3 % suggested there; the
+    /// Lamb's n = 2 frequencies from data/reference/README.md, 3 % suggested there; the
     /// root itself is exact, so 2e-4 (the reference's four digits).
     #[test]
     fn lamb_frequencies_match_reference() {

@@ -1,4 +1,4 @@
-//! Model extensions: named physical effects the baseline model lacks (DESIGN.md section 7),
+//! Model extensions: named physical effects the baseline model lacks (docs/model/design.md section 7),
 //! each with a few parameters. An extension is a transformation of the scenario, so every
 //! model (CEL and ROM), every run, scenario file and sweep uses them through one mechanism:
 //! [`super::Scenario::effective`].

@@ -1,5 +1,5 @@
 //! The impact scenario: every input of one simulated impact, with the seed's defaults
-//! (DESIGN.md section 3). Serde, TOML and JSON; unknown fields are rejected, and
+//! (docs/model/design.md section 3). Serde, TOML and JSON; unknown fields are rejected, and
 //! [`Scenario::validate`] rejects out-of-range values naming the field.
 //!
 //! Units: SI, except angles, which users give in degrees (`impact.beta`), as in the paper.
@@ -195,7 +195,7 @@ pub struct TankSpec {
     pub height: f64,
     /// Width along z of the half model (m). Seed: 0.10.
     pub width: f64,
-    /// Water depth (m). Not in the seed; 0.15 m assumed (DESIGN.md section 3).
+    /// Water depth (m). Not in the seed; 0.15 m assumed (docs/model/design.md section 3).
     pub water_depth: f64,
     /// Eulerian cell size (m). Seed: 6 mm.
     pub mesh_size: f64,
@@ -249,9 +249,9 @@ pub struct ImpactSpec {
     pub beta: f64,
     /// Initial spin about z (rad/s, positive counter-clockwise seen from +z).
     pub spin: f64,
-    /// Initial x of the centre (m). DESIGN.md: 0.10.
+    /// Initial x of the centre (m). docs/model/design.md: 0.10.
     pub start_x: f64,
-    /// Gap between the lowest point and the surface at the start (m). DESIGN.md: 1 mm.
+    /// Gap between the lowest point and the surface at the start (m). docs/model/design.md: 1 mm.
     pub clearance: f64,
 }
 
@@ -381,7 +381,7 @@ pub struct Scenario {
     pub duration: f64,
     /// Stop as soon as the outcome is settled (clear of the water and rising, or sunk).
     pub stop_when_settled: bool,
-    /// Model extensions (DESIGN.md section 7), applied by [`Scenario::effective`].
+    /// Model extensions (docs/model/design.md section 7), applied by [`Scenario::effective`].
     pub extensions: Vec<Extension>,
     /// Outputs.
     pub outputs: OutputSpec,
