@@ -37,6 +37,8 @@ enum Command {
     Diagnose(cli::diagnose::DiagnoseArgs),
     /// Write synthetic measured impacts (a hidden effect or none, camera-like noise) for `diagnose`.
     DiagnoseSynth(cli::diagnose_synth::DiagnoseSynthArgs),
+    /// Run a reference check (slamming, floating, dam break) with other parameters; print tables.
+    Probe(cli::probe::ProbeArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -52,5 +54,6 @@ fn main() -> anyhow::Result<()> {
         Command::DiagnoseSynth(args) => cli::diagnose_synth::run(args),
         Command::Run(args) => cli::run::run(args),
         Command::Rom(args) => cli::rom::run(args),
+        Command::Probe(args) => cli::probe::run(args),
     }
 }

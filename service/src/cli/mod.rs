@@ -3,6 +3,7 @@ pub mod common;
 pub mod diagnose;
 pub mod diagnose_synth;
 pub mod material;
+pub mod probe;
 pub mod rom;
 pub mod run;
 pub mod serve;
