@@ -2,7 +2,11 @@
 # Slurm array of long-lived `ricochet worker`s pulling cases from one shared Postgres queue.
 #
 #   export RICOCHET_DATABASE_URL=postgres://ricochet@db.example.org:5432/ricochet
-#   sbatch --array=0-31 sweeps/slurm/ricochet-workers.sbatch
+#   sbatch --array=0-31 --cpus-per-task=4 sweeps/slurm/ricochet-workers.sbatch
+#
+# Size --cpus-per-task to your nodes (`sinfo -o '%N %c'` lists their CPUs): a task asking for
+# more CPUs than any node has stays PENDING for ever (squeue's reason column then says
+# ReqNodeNotAvail or Resources). The default below, 1, fits every node.
 #
 # Each array task is one worker process that runs one case per allocated CPU at a time and
 # keeps claiming cases until the queue has been empty for IDLE_EXIT seconds (the sweep is
@@ -14,7 +18,7 @@
 #SBATCH --job-name=ricochet-workers
 #SBATCH --array=0-7
 #SBATCH --ntasks=1
-#SBATCH --cpus-per-task=4
+#SBATCH --cpus-per-task=1
 #SBATCH --mem-per-cpu=2G
 #SBATCH --time=12:00:00
 #SBATCH --output=ricochet-worker-%A_%a.log
@@ -32,9 +36,24 @@ IDLE_EXIT="${IDLE_EXIT:-300}"
 # Most cases one task takes on (it finishes the running ones, then exits).
 MAX_CASES="${MAX_CASES:-100000}"
 # Lease (s): a case whose worker sent no heartbeat for this long is rescued. Every worker and
-# the server of one queue should use the same value.
-LEASE_SECONDS="${LEASE_SECONDS:-60}"
+# the server of one queue should use the same value; 30 is `ricochet serve`'s and
+# `ricochet worker`'s default.
+LEASE_SECONDS="${LEASE_SECONDS:-30}"
+# Backoff after a case's first failed attempt (s), doubling per attempt (the queue's default).
+BACKOFF_SECONDS="${BACKOFF_SECONDS:-5}"
+# Attempts a case gets (the sweep's max_attempts; 3 by default).
+MAX_ATTEMPTS="${MAX_ATTEMPTS:-3}"
 SLOTS="${SLURM_CPUS_PER_TASK:-1}"
+
+# A case whose worker was killed outright is rescued after the lease and can be claimed again
+# after its backoff, BACKOFF_SECONDS * 2^(MAX_ATTEMPTS - 2) at the longest (600 s cap). A
+# worker that leaves sooner than that can leave such a case with no worker at all.
+longest_backoff=$(awk -v b="$BACKOFF_SECONDS" -v n="$MAX_ATTEMPTS" 'BEGIN { x = b * 2 ^ (n - 2); if (x > 600) x = 600; if (x < 0) x = 0; print x }')
+if ! awk -v i="$IDLE_EXIT" -v l="$LEASE_SECONDS" -v b="$longest_backoff" 'BEGIN { exit !(i > l + b) }'; then
+  echo "IDLE_EXIT=${IDLE_EXIT} s must exceed LEASE_SECONDS + the longest backoff = ${LEASE_SECONDS} + ${longest_backoff} s," \
+    "or a case rescued after a hard kill can be left with no worker" >&2
+  exit 2
+fi
 
 echo "task ${SLURM_ARRAY_JOB_ID:-?}_${SLURM_ARRAY_TASK_ID:-?} on $(hostname): ${SLOTS} slot(s), idle exit ${IDLE_EXIT} s, at most ${MAX_CASES} cases"
 
@@ -47,7 +66,8 @@ export RAYON_NUM_THREADS=1
   --slots "$SLOTS" \
   --idle-exit "$IDLE_EXIT" \
   --max-cases "$MAX_CASES" \
-  --lease-seconds "$LEASE_SECONDS" &
+  --lease-seconds "$LEASE_SECONDS" \
+  --backoff-seconds "$BACKOFF_SECONDS" &
 worker=$!
 trap 'kill -TERM "$worker" 2>/dev/null' TERM INT
 # `wait` returns early (status > 128) when the trap fires; then wait for the worker to hand
