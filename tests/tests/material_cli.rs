@@ -1,12 +1,8 @@
 //! End-to-end: the built `ricochet` binary fits the shipped Dragon Skin 10 data.
 //!
-//! The binary lives in the same target directory as this test executable
-//! (`target/<profile>/deps/material_cli-*` -> `target/<profile>/ricochet`). `cargo test` of
-//! this crate does not build another package's binary, so the test builds it once with the
-//! same profile (a no-op when it is fresh) before running it.
+//! The binary: [`ricochet_e2e::ricochet_bin`] (built if stale, or `$RICOCHET_BIN`).
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use std::sync::OnceLock;
 
 use serde_json::Value;
 
@@ -15,32 +11,8 @@ fn repo_root() -> PathBuf {
 }
 
 /// The `ricochet` binary of this test's profile, built if needed.
-fn ricochet() -> &'static Path {
-    static BIN: OnceLock<PathBuf> = OnceLock::new();
-    BIN.get_or_init(|| {
-        if let Ok(p) = std::env::var("RICOCHET_BIN") {
-            return PathBuf::from(p);
-        }
-        let exe = std::env::current_exe().unwrap();
-        let profile_dir = exe.parent().and_then(Path::parent).unwrap().to_path_buf();
-        let bin = profile_dir.join(format!("ricochet{}", std::env::consts::EXE_SUFFIX));
-        let release = profile_dir.file_name().is_some_and(|n| n == "release");
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let mut build = Command::new(cargo);
-        build
-            .current_dir(repo_root())
-            .args(["build", "-p", "ricochet-service", "--bin", "ricochet"]);
-        if release {
-            build.arg("--release");
-        }
-        if let Some(target_dir) = profile_dir.parent() {
-            build.env("CARGO_TARGET_DIR", target_dir);
-        }
-        let status = build.status().expect("running cargo build for the ricochet binary");
-        assert!(status.success(), "cargo build of the ricochet binary failed");
-        assert!(bin.exists(), "no binary at {}", bin.display());
-        bin
-    })
+fn ricochet() -> PathBuf {
+    ricochet_e2e::ricochet_bin()
 }
 
 fn run(args: &[&str], cwd: &Path) -> Output {

@@ -1,27 +1,14 @@
 //! End-to-end tests of `ricochet run`: the binary as a user runs it, a coarse CEL impact
 //! with `--json` and `--output`, and bad input rejected with the field named.
 //!
-//! The binary is `target/<profile>/ricochet` beside this test executable (cargo builds it
-//! with the `ricochet-service` package: `cargo test --workspace`, or
-//! `cargo build -p ricochet-service --release` first), or `$RICOCHET_BIN`.
-use std::path::{Path, PathBuf};
+//! The binary: [`ricochet_e2e::ricochet_bin`] (built if stale, or `$RICOCHET_BIN`).
+use std::path::PathBuf;
 use std::process::Command;
 
 use serde_json::Value;
 
 fn ricochet() -> PathBuf {
-    if let Ok(p) = std::env::var("RICOCHET_BIN") {
-        return PathBuf::from(p);
-    }
-    let exe = std::env::current_exe().unwrap();
-    // target/<profile>/deps/<test> -> target/<profile>/ricochet
-    let bin = exe.parent().and_then(Path::parent).unwrap().join("ricochet");
-    assert!(
-        bin.exists(),
-        "{} not found: build it with `cargo build -p ricochet-service` in the same profile, or set RICOCHET_BIN",
-        bin.display()
-    );
-    bin
+    ricochet_e2e::ricochet_bin()
 }
 
 /// A coarse impact (12.5 mm meshes, 24 cells and 33 elements across the half sphere's
