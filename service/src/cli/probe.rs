@@ -19,6 +19,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, ensure};
 use clap::{Args, Subcommand};
+use ricochet_solver::scenario::CouplingKind;
 use ricochet_solver::validation::dam_break::{self, DamBreakSetup, GATE_RELEASE_SHIFT, LAYERS};
 use ricochet_solver::validation::float::{self, FloatSetup, HeldSetup, Stencil};
 use ricochet_solver::validation::reference::shiffman_spencer_slam;
@@ -44,9 +45,12 @@ enum ProbeCommand {
     DamBreak(DamBreakArgs),
 }
 
-/// The coupling stencil flags shared by the sphere probes.
+/// The coupling flags shared by the sphere probes.
 #[derive(Debug, Args)]
 struct StencilArgs {
+    /// The coupling method: `penalty` or `cut-cell`.
+    #[arg(long, value_parser = parse_coupling, default_value = "penalty")]
+    coupling: CouplingKind,
     /// The single-spring coupling option instead of the default split stencil.
     #[arg(long)]
     single_spring: bool,
@@ -58,9 +62,18 @@ struct StencilArgs {
 impl StencilArgs {
     fn stencil(&self) -> Stencil {
         Stencil {
+            kind: self.coupling,
             split: !self.single_spring,
             sample_offset: self.sample_offset,
         }
+    }
+}
+
+fn parse_coupling(v: &str) -> Result<CouplingKind, String> {
+    match v {
+        "penalty" => Ok(CouplingKind::Penalty),
+        "cut-cell" => Ok(CouplingKind::CutCell),
+        other => Err(format!("expected penalty or cut-cell, got {other}")),
     }
 }
 
@@ -172,6 +185,7 @@ fn slam_probe(a: SlamArgs) -> anyhow::Result<()> {
         half_box: a.half_box,
         penalty_factor: a.penalty_factor,
         damping_ratio: a.damping_ratio,
+        coupling: a.stencil.coupling,
         single_spring: a.stencil.single_spring,
         sample_offset: a.stencil.sample_offset,
         wet_on: a.wet_on,

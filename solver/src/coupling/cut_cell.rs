@@ -17,11 +17,10 @@
 //!    `sum_f (1 - a_f) h^2 n_f + S_cell = 0` to round-off (the books close). Everything is
 //!    continuous in the node positions. The half model's symmetry disc (z = 0) has
 //!    `S_x = S_y = 0` and lies below every z-face: it needs no pieces.
-//! 2. *Force.* Through each obstructed face the water pushes on the sphere with
-//!    `(1 - thetā) h^2 (p_L - p_R)` ([`crate::fluid::Fluid::obstruction_force`]); the water's
-//!    next step takes exactly that from its own momentum, so the impulses are equal and
-//!    opposite face by face. Each face's force goes to the surface pieces of its two cells in
-//!    proportion to their areas, and each piece's to the four nodes of its quad with the
+//! 2. *Force.* The water of each cell pushes on the surface pieces in it with its pressure,
+//!    `-p_c S` per piece; the water's next step takes the opposite from its own momentum
+//!    through the obstructed faces ([`crate::fluid::cut`], item 1), so the impulses are equal
+//!    and opposite. Each piece's force goes to the four nodes of its quad with the
 //!    barycentric weights of the piece's centroid in its triangle (the quad centroid's
 //!    weight shared equally).
 //! 3. *Water*: [`crate::fluid::Fluid::step_cut`] from the fractions at `x^n` to those at
@@ -46,6 +45,8 @@ struct Piece {
     nodes: [u32; 4],
     /// Area (m^2).
     area: f64,
+    /// Area vector `integral n dA` (m^2), outward from the body.
+    normal_area: [f64; 3],
     /// Weights of the quad's four nodes.
     weights: [f64; 4],
 }
@@ -72,10 +73,7 @@ pub struct CutCellLedger {
     pub force_on_solid: [f64; 3],
     /// Impulse on the sphere so far (N s).
     pub impulse_on_solid: [f64; 3],
-    /// Force through faces whose cells hold no surface, applied to the water but not to the
-    /// sphere, this step (N).
-    pub unapplied_force: [f64; 3],
-    /// Faces pushing on the sphere now.
+    /// Cells whose water pushes on the sphere now.
     pub pressing_faces: usize,
     /// Solid volume the water sees (m^3): `sum (1 - theta) h^3`.
     pub solid_volume: f64,
@@ -86,7 +84,6 @@ pub struct CutCellLedger {
 pub struct CutCellCoupling {
     now: Geometry,
     next: Geometry,
-    cell_force: Vec<[f64; 3]>,
     ledger: CutCellLedger,
     last_force: [f64; 3],
 }
@@ -106,7 +103,6 @@ impl CutCellCoupling {
         Self {
             now,
             next: Geometry::default(),
-            cell_force: Vec::new(),
             ledger,
             last_force: [0.0; 3],
         }
@@ -123,59 +119,42 @@ impl CutCellCoupling {
     }
 
     /// Adds the water's force on the body (from the water's state now) to its external forces,
-    /// for the next step. `dt_prev` (s): the step just taken (books the impulse).
+    /// for the next step: `-p_c S` on each surface piece of each cell `c`, `p_c` the momentum
+    /// pressure the water's next step uses (module docs). `dt_prev` (s): the step just taken
+    /// (books the impulse).
     pub fn apply<B: LagrangianBody + ?Sized>(&mut self, body: &mut B, fluid: &Fluid, dt_prev: f64) {
         for a in 0..3 {
             self.ledger.impulse_on_solid[a] += self.last_force[a] * dt_prev;
         }
         let g = &self.now;
         let fr = &g.fractions;
-        let nc = fr.open.len();
-        self.cell_force.clear();
-        self.cell_force.resize(nc, [0.0; 3]);
+        let grid = fluid.grid();
+        let n = grid.n;
+        let p_mom = fluid.momentum_pressure();
         let mut total = [0.0; 3];
-        let mut unapplied = [0.0; 3];
         let mut pressing = 0;
-        for axis in Axis::ALL {
-            let a = axis.index();
-            for f in crate::fluid::cut::box_faces(fr, a) {
-                let Some(force) = fluid.obstruction_force(fr, axis, f) else {
-                    continue;
-                };
-                if force == 0.0 {
-                    continue;
-                }
-                let mut l = f;
-                l[a] -= 1;
-                let (li, ri) = (fr.local_cell(l), fr.local_cell(f));
-                let al = li.map_or(0.0, |i| g.cell_area[i]);
-                let ar = ri.map_or(0.0, |i| g.cell_area[i]);
-                if al + ar <= 0.0 {
-                    unapplied[a] += force;
-                    continue;
-                }
-                pressing += 1;
-                if let Some(i) = li {
-                    self.cell_force[i][a] += force * al / (al + ar);
-                }
-                if let Some(i) = ri {
-                    self.cell_force[i][a] += force * ar / (al + ar);
-                }
-            }
-        }
         let mut ext = body.external_forces_mut();
-        for c in 0..nc {
-            let fc = self.cell_force[c];
-            if fc == [0.0; 3] {
+        let d = fr.dims;
+        for c in 0..fr.open.len() {
+            let (lo, hi) = (g.start[c] as usize, g.start[c + 1] as usize);
+            if lo == hi {
                 continue;
             }
-            let area = g.cell_area[c];
-            for p in &g.sorted[g.start[c] as usize..g.start[c + 1] as usize] {
-                let share = p.area / area;
+            let l = [c % d[0], (c / d[0]) % d[1], c / (d[0] * d[1])];
+            let gc = [fr.lo[0] + l[0], fr.lo[1] + l[1], fr.lo[2] + l[2]];
+            if (0..3).any(|k| gc[k] >= n[k]) {
+                continue;
+            }
+            let p = p_mom[grid.cell_index(gc[0], gc[1], gc[2])];
+            if p == 0.0 {
+                continue;
+            }
+            pressing += 1;
+            for piece in &g.sorted[lo..hi] {
+                let f = piece.normal_area.map(|s| -p * s);
                 for k in 0..4 {
-                    let w = share * p.weights[k];
-                    let v = fc.map(|x| x * w);
-                    ext.add(p.nodes[k] as usize, v);
+                    let v = f.map(|x| x * piece.weights[k]);
+                    ext.add(piece.nodes[k] as usize, v);
                     for a in 0..3 {
                         total[a] += v[a];
                     }
@@ -184,7 +163,6 @@ impl CutCellCoupling {
         }
         self.last_force = total;
         self.ledger.force_on_solid = total;
-        self.ledger.unapplied_force = unapplied;
         self.ledger.pressing_faces = pressing;
     }
 
@@ -275,7 +253,11 @@ fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 
 #[inline]
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
 #[inline]
@@ -317,9 +299,12 @@ fn clip_surface<B: LagrangianBody + ?Sized>(body: &B, grid: &Grid, out: &mut Geo
     let cell_of = |x: f64, k: usize| ((x - grid.origin[k]) / h).floor();
     let mut blo = [0usize; 3];
     let mut dims = [0usize; 3];
+    // The box may reach beyond the grid's high sides (a sphere above the tank's top): the
+    // column sums need every piece above a cell, so those cells are kept (the water never
+    // reads them). Below the low sides nothing is needed: the sums run towards +axis.
     for k in 0..3 {
         let a = (cell_of(lo[k], k) - BOX_MARGIN as f64).max(0.0) as usize;
-        let b = ((cell_of(hi[k], k) + 1.0 + BOX_MARGIN as f64).max(0.0) as usize).min(grid.n[k]);
+        let b = (cell_of(hi[k], k) + 1.0 + BOX_MARGIN as f64).max(0.0) as usize;
         blo[k] = a.min(grid.n[k]);
         dims[k] = b.saturating_sub(blo[k]);
     }
@@ -400,6 +385,7 @@ fn clip_surface<B: LagrangianBody + ?Sized>(body: &B, grid: &Grid, out: &mut Geo
                             cell: li as u32,
                             nodes: quad.map(|a| a as u32),
                             area,
+                            normal_area: s,
                             weights: w,
                         });
                     }
@@ -464,4 +450,3 @@ fn clip_surface<B: LagrangianBody + ?Sized>(body: &B, grid: &Grid, out: &mut Geo
         *slot += 1;
     }
 }
-

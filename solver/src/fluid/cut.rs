@@ -12,15 +12,14 @@
 //! `new` (`theta_n`) changes the plain step ([`super::Fluid::step`]) in four places, all on
 //! the box only (elsewhere `theta = a = 1` and the plain arithmetic is exact):
 //!
-//! 1. *Pressure on obstructed faces.* A face between cells `L | R` with an open aperture
-//!    carries the pressure force `thetā h^2 (p_L - p_R)`, `thetā = (theta_L + theta_R) / 2`
-//!    (0 when `a_f = 0`), on the water of its control volume `m_f = (M_L + M_R)/2`. With
-//!    `thetā` rather than `a_f` the water of two cut cells is in hydrostatic balance
-//!    (`M ~ theta`). The share `(1 - thetā) h^2 (p_L - p_R)` it does not carry is the
-//!    force of the water on the body through that face ([`super::Fluid::obstruction_force`]):
-//!    the sphere gets exactly what the water does not, so the coupling impulse is equal and
-//!    opposite per face. In still water its sum over the faces is the buoyancy,
-//!    `rho g sum (1 - thetā) h^3 = rho g V_s`.
+//! 1. *Pressure on obstructed faces.* A face between cells `L | R` carries the pressure force
+//!    `a_f h^2 (p_L - p_R)` on the water of its control volume `m_f = (M_L + M_R)/2`: the
+//!    share `(1 - a_f) h^2 (p_L - p_R)` the plain step would add is taken off again
+//!    ([`obstruction_force`]). By the closure `sum_f (1 - a_f) h^2 n_f = -S_c` (`S_c` the
+//!    area vector of the body's surface in cell `c`, outward from the body) the shares taken
+//!    off all faces add up to `sum_c p_c S_c`: the body gets `-p_c S_c` from each cell, the
+//!    pressure on its surface, and the water exactly the opposite (cells without water hold
+//!    no pressure, so the faces no momentum equation integrates contribute nothing).
 //! 2. *Volume fluxes* through a face are `a_f` times the plain ones (donor-acceptor on the
 //!    open part), `a_f = (a_o + a_n) / 2` the mean over the step (the body's volume sweeps
 //!    the face linearly in time, so the water a moving body pushes through a face and the
@@ -42,7 +41,8 @@
 //!    the water flowing in behind a translating body would be counted twice.)
 //!
 //! *Small cells.* A cell whose open fraction is below [`MERGE_OPEN_FRACTION`] (or below
-//! [`UNMERGE_OPEN_FRACTION`] if it was merged the step before: hysteresis) is merged with its
+//! [`UNMERGE_OPEN_FRACTION`] if it was merged the step before: hysteresis) and whose water
+//! fills at least [`MERGE_WATER_SHARE`] of its open volume is merged with its
 //! neighbour along the body's outward normal there (the axis of the largest component of its
 //! surface's area vector; where it has no surface, the target it had, else its most open
 //! neighbour). Merged cells share one state: the group's mass and water volume over the
@@ -61,6 +61,11 @@ use super::state::{FULL, VOID, classify};
 pub const MERGE_OPEN_FRACTION: f64 = 0.5;
 /// Open fraction above which a merged cell stands alone again (-).
 pub const UNMERGE_OPEN_FRACTION: f64 = 0.6;
+/// Face mass at or below which the momentum pass leaves a face dry, relative to `rho0 h^3`
+/// (the water's `DRY_FACE_FRACTION`).
+pub const DRY_MASS_FRACTION: f64 = 1e-12;
+/// Share of its open volume a small cell's water must fill for the cell to merge (-).
+pub const MERGE_WATER_SHARE: f64 = 0.5;
 
 /// Open fractions of the cells and faces of a box of cells (module docs). Outside the box
 /// everything is open (`theta = a = 1`).
@@ -158,23 +163,28 @@ impl SolidFractions {
         self.open.iter().map(|t| 1.0 - t).sum::<f64>() * h * h * h
     }
 
-    /// The pressure-force factor `thetā` of the face between global cells `l` and `r`
-    /// across the `axis`-face `f` (module docs, item 1).
+    /// The share of the pressure force the water carries across the `axis`-face `f`: its
+    /// aperture (module docs, item 1).
     #[inline]
-    pub fn pressure_factor(&self, axis: usize, f: [usize; 3], l: [usize; 3], r: [usize; 3]) -> f64 {
+    pub fn pressure_factor(&self, axis: usize, f: [usize; 3]) -> f64 {
         if self.dims[0] * self.dims[1] * self.dims[2] == 0 {
             return 1.0;
         }
-        if self.aperture_at(axis, f) <= 0.0 {
-            0.0
-        } else {
-            0.5 * (self.open_at(l) + self.open_at(r))
-        }
+        self.aperture_at(axis, f)
     }
 }
 
-/// The union of the boxes of two fractions, as `(lo, hi)` cell bounds (hi exclusive).
-pub fn union_box(a: &SolidFractions, b: &SolidFractions) -> ([usize; 3], [usize; 3]) {
+/// The union of the boxes of two fractions within a grid of `n` cells, as `(lo, hi)` cell
+/// bounds (hi exclusive).
+pub fn union_box(a: &SolidFractions, b: &SolidFractions, n: [usize; 3]) -> ([usize; 3], [usize; 3]) {
+    let (lo, hi) = union_box_unclamped(a, b);
+    (
+        std::array::from_fn(|k| lo[k].min(n[k])),
+        std::array::from_fn(|k| hi[k].min(n[k])),
+    )
+}
+
+fn union_box_unclamped(a: &SolidFractions, b: &SolidFractions) -> ([usize; 3], [usize; 3]) {
     let empty = |s: &SolidFractions| s.dims[0] * s.dims[1] * s.dims[2] == 0;
     match (empty(a), empty(b)) {
         (true, true) => ([0; 3], [0; 3]),
@@ -293,7 +303,10 @@ pub fn finish_cells(
         } else {
             MERGE_OPEN_FRACTION
         };
-        if c.open_new >= limit {
+        // Only a cell holding water needs it: a void or nearly void sliver has no pressure
+        // to answer with (a body entering it fills its void first), and merging it would
+        // spread the neighbour's water into it.
+        if c.open_new >= limit || c.water < MERGE_WATER_SHARE * c.open_new {
             continue;
         }
         let neighbour = |a: usize, up: bool| -> Option<[usize; 3]> {
@@ -399,7 +412,15 @@ pub fn finish_cells(
             // No open volume at all (cannot happen with a target): keep the mass.
             (c.mass, classify(eos, volume, c.mass, c.water))
         };
-        let (a, rho, p, st) = state;
+        // A cell with (almost) no water holds no pressure: then every face the momentum pass
+        // leaves dry (`M_L + M_R <= 2 m_tiny`) has no pressure difference either, and the
+        // water's and the body's impulses stay opposite (item 1).
+        let (a, rho, p, st) = if mass > 2.0 * DRY_MASS_FRACTION * eos.rho0 * volume {
+            state
+        } else {
+            let (a, rho, _, _) = classify(eos, volume, 0.0, 0.0);
+            (a, rho, 0.0, VOID)
+        };
         let strain_rate = if open_g > 0.0 { rate_g / open_g } else { 0.0 };
         let q = -q_coeff * rho * strain_rate;
         let p_mom = if st == VOID { 0.0 } else { (p + a * q).max(0.0) };
@@ -444,7 +465,7 @@ pub fn obstruction_force(
     let r = f;
     let mut l = f;
     l[axis] -= 1;
-    let factor = fr.pressure_factor(axis, f, l, r);
+    let factor = fr.pressure_factor(axis, f);
     if factor == 1.0 {
         return None;
     }
@@ -460,9 +481,7 @@ pub fn obstruction_force(
 pub fn box_faces(fr: &SolidFractions, axis: usize) -> impl Iterator<Item = [usize; 3]> + '_ {
     let d = fr.face_dims(axis);
     let lo = fr.lo;
-    (0..d[2]).flat_map(move |k| {
-        (0..d[1]).flat_map(move |j| (0..d[0]).map(move |i| [lo[0] + i, lo[1] + j, lo[2] + k]))
-    })
+    (0..d[2]).flat_map(move |k| (0..d[1]).flat_map(move |j| (0..d[0]).map(move |i| [lo[0] + i, lo[1] + j, lo[2] + k])))
 }
 
 /// Item 1 of the module docs on the velocities after the momentum pass: each integrated face
@@ -482,6 +501,9 @@ pub fn correct_momentum(
     let mut impulse = [0.0; 3];
     for (a, v) in vel_tmp.into_iter().enumerate() {
         for f in box_faces(old, a) {
+            if (0..3).any(|b| if b == a { f[b] > n[b] } else { f[b] >= n[b] }) {
+                continue;
+            }
             if let Some((force, m_f)) = obstruction_force(old, n, h, m_tiny, mass, p_mom, a, f) {
                 v[face_index(n, a, f)] -= dt * force / m_f;
                 impulse[a] -= dt * force;
@@ -583,12 +605,20 @@ pub fn cell_update(
         let v_lo = if f_lo > 0.0 {
             // The low side of the box's first cell is closed here (see `box_cells`) when
             // c[a] == 0, and a closed face carries no flux.
-            if c[a] == 0 { 0.0 } else { f_lo * limit[ci - cell_stride(n, a)][0] }
+            if c[a] == 0 {
+                0.0
+            } else {
+                f_lo * limit[ci - cell_stride(n, a)][0]
+            }
         } else {
             f_lo * s_me
         };
         let v_hi = if f_hi < 0.0 {
-            if c[a] + 1 == n[a] { 0.0 } else { f_hi * limit[ci + cell_stride(n, a)][0] }
+            if c[a] + 1 == n[a] {
+                0.0
+            } else {
+                f_hi * limit[ci + cell_stride(n, a)][0]
+            }
         } else {
             f_hi * s_me
         };

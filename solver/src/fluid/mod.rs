@@ -124,7 +124,7 @@ const ROWS_PER_CHUNK: usize = 4;
 const FORCE_FACES_RESERVED: usize = 1 << 14;
 
 /// Face mass at or below which a face counts as dry, relative to `rho0 h^3`.
-const DRY_FACE_FRACTION: f64 = 1e-12;
+const DRY_FACE_FRACTION: f64 = cut::DRY_MASS_FRACTION;
 
 /// The water: grid, fields and books.
 #[derive(Debug, Clone)]
@@ -341,6 +341,12 @@ impl Fluid {
         self.step_inner(dt, Some((old, new)))
     }
 
+    /// The pressure the momentum pass uses per cell (Pa): the EOS pressure plus the
+    /// bulk-viscous term, cut off at 0.
+    pub fn momentum_pressure(&self) -> &[f64] {
+        &self.buf.pmom
+    }
+
     /// Impulse (N s) the water received through obstructed faces so far: minus the body's.
     pub fn obstruction_impulse(&self) -> [f64; 3] {
         self.cut_impulse
@@ -353,8 +359,17 @@ impl Fluid {
     pub fn obstruction_force(&self, fr: &SolidFractions, axis: Axis, f: [usize; 3]) -> Option<f64> {
         let h = self.grid.h;
         let m_tiny = DRY_FACE_FRACTION * self.eos.rho0 * h * h * h;
-        cut::obstruction_force(fr, self.grid.n, h, m_tiny, &self.buf.mass, &self.buf.pmom, axis.index(), f)
-            .map(|(force, _)| force)
+        cut::obstruction_force(
+            fr,
+            self.grid.n,
+            h,
+            m_tiny,
+            &self.buf.mass,
+            &self.buf.pmom,
+            axis.index(),
+            f,
+        )
+        .map(|(force, _)| force)
     }
 
     /// Remove the water from a body's volume, for a body placed in the water at the start:
@@ -363,7 +378,8 @@ impl Fluid {
     /// of the open volume.
     pub fn carve(&mut self, fr: &SolidFractions) {
         let v = self.grid.cell_volume();
-        for c in cut::box_cells(fr.lo, std::array::from_fn(|k| fr.lo[k] + fr.dims[k])) {
+        let n = self.grid.n;
+        for c in cut::box_cells(fr.lo, std::array::from_fn(|k| (fr.lo[k] + fr.dims[k]).min(n[k]))) {
             let ci = self.grid.cell_index(c[0], c[1], c[2]);
             let theta = fr.open_at(c);
             if theta >= 1.0 {
@@ -371,7 +387,11 @@ impl Fluid {
             }
             let alpha = self.buf.frac[ci];
             let water = alpha.min(theta);
-            let mass = if alpha > 0.0 { self.buf.mass[ci] * water / alpha } else { 0.0 };
+            let mass = if alpha > 0.0 {
+                self.buf.mass[ci] * water / alpha
+            } else {
+                0.0
+            };
             self.buf.mass[ci] = mass;
             let (f, r, p, st) = if theta > 0.0 {
                 classify(&self.eos, theta * v, mass, water / theta)
@@ -555,7 +575,7 @@ impl Fluid {
             self.max_speed[1] = r1?;
             self.max_speed[2] = r2?;
             if let Some((old, new)) = cut_fr {
-                let (lo, hi) = cut::union_box(old, new);
+                let (lo, hi) = cut::union_box(old, new, n);
                 cut::scale_fluxes(old, new, lo, hi, n, [fl0, fl1, fl2]);
             }
         }
@@ -587,7 +607,7 @@ impl Fluid {
             }
         }
         if let Some((old, new)) = cut_fr {
-            let (lo, hi) = cut::union_box(old, new);
+            let (lo, hi) = cut::union_box(old, new, n);
             let cs = &mut self.cut;
             cs.lo = lo;
             cs.hi = hi;

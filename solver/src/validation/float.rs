@@ -21,7 +21,7 @@ use crate::coupling::Coupling;
 use crate::fem::LagrangianBody;
 use crate::fluid::Axis;
 use crate::run::RunError;
-use crate::scenario::Scenario;
+use crate::scenario::{CouplingKind, Scenario};
 
 use super::{invalid, positive};
 
@@ -34,9 +34,11 @@ pub const RELEASE_HEIGHT: f64 = 0.2;
 /// Water density (kg/m^3).
 const RHO: f64 = 1000.0;
 
-/// Which coupling stencil the sphere uses.
+/// Which coupling the sphere uses: the method, and the penalty stencil's options.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stencil {
+    /// The coupling method (the options below apply to the penalty coupling).
+    pub kind: CouplingKind,
     /// The default split stencil when true, else the single-spring option
     /// ([`crate::coupling::CouplingParams::with_single_spring`]).
     pub split: bool,
@@ -47,6 +49,7 @@ pub struct Stencil {
 impl Default for Stencil {
     fn default() -> Self {
         Stencil {
+            kind: CouplingKind::default(),
             split: true,
             sample_offset: None,
         }
@@ -97,6 +100,8 @@ pub fn still_tank(h: f64, density: f64) -> Scenario {
 
 /// The coupled simulation of `s` with the coupling `stencil`.
 pub fn simulation(s: &Scenario, stencil: Stencil) -> Result<CelSimulation, RunError> {
+    let mut s = s.clone();
+    s.coupling.kind = stencil.kind;
     s.validate()?;
     let s = s.effective();
     let mut model: CelModel = setup::build(&s)?;

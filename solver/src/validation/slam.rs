@@ -9,12 +9,12 @@
 //! surface. The coupling force carries cell-crossing noise of a few percent, so the curve is
 //! averaged over bins of `h/R` ([`binned`]).
 use crate::cel::{CelModel, CelSimulation, setup};
-use crate::coupling::{Coupling, CouplingParams};
+use crate::coupling::{Coupling, CouplingParams, CutCellCoupling};
 use crate::fem::{Body, LagrangianBody, RigidBody, RigidOptions};
 use crate::fluid::{Boundaries, BoundaryKind, Fluid, FluidConfig, SoundSpeed};
 use crate::mesh::{SphereMesh, SphereMeshSpec};
 use crate::run::RunError;
-use crate::scenario::CouplingSpec;
+use crate::scenario::{CouplingKind, CouplingSpec};
 
 use super::{invalid, positive};
 
@@ -38,6 +38,8 @@ pub struct SlamSetup {
     pub penalty_factor: Option<f64>,
     /// Damping ratio of the coupling (None: the scenario default).
     pub damping_ratio: Option<f64>,
+    /// The coupling method (the penalty options below apply to `penalty`).
+    pub coupling: CouplingKind,
     /// The single-spring coupling option instead of the default split stencil.
     pub single_spring: bool,
     /// Stencil offset of the coupling points in cells (None: the default).
@@ -60,6 +62,7 @@ impl Default for SlamSetup {
             half_box: 2.5,
             penalty_factor: None,
             damping_ratio: None,
+            coupling: CouplingKind::default(),
             single_spring: false,
             sample_offset: None,
             wet_on: None,
@@ -141,7 +144,16 @@ pub fn simulation(s: &SlamSetup) -> Result<CelSimulation, RunError> {
     }
     let per_edge = setup::points_per_edge(&body, 2, h);
     let coupling = Coupling::new(&body, per_edge, params);
-    Ok(CelSimulation::new(CelModel { body, water, coupling }, r))
+    let cut = (s.coupling == CouplingKind::CutCell).then(|| CutCellCoupling::new(&body, &mut water));
+    Ok(CelSimulation::new(
+        CelModel {
+            body,
+            water,
+            coupling,
+            cut,
+        },
+        r,
+    ))
 }
 
 /// Runs one entry to [`SlamSetup::max_depth`]; `observe` sees the simulation and the depth
