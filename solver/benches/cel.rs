@@ -122,7 +122,6 @@ fn coupling_name(kind: CouplingKind) -> &'static str {
 
 fn run_one(f: &Flags, name: &str, s: &Scenario, expected: &str) {
     let out = f.out.as_ref().map(|d| d.join(name.replace(' ', "-")));
-    let s = s;
     match run_detailed(s, &RunControl::default(), out.as_deref()) {
         Ok(r) => println!("{}", row(name, s, expected, &r)),
         Err(e) => println!(

@@ -31,7 +31,7 @@
 //! viscous dissipation) = 0` up to the bulk-viscous damping and what the open sides radiate.
 
 use crate::fem::LagrangianBody;
-use crate::fluid::{Axis, Fluid, Grid, SolidFractions};
+use crate::fluid::{Fluid, Grid, SolidFractions};
 
 /// Cells of margin around the surface's bounding box in the fractions' box.
 const BOX_MARGIN: usize = 2;
@@ -43,8 +43,6 @@ struct Piece {
     cell: u32,
     /// The four nodes of its surface quad.
     nodes: [u32; 4],
-    /// Area (m^2).
-    area: f64,
     /// Area vector `integral n dA` (m^2), outward from the body.
     normal_area: [f64; 3],
     /// Weights of the quad's four nodes.
@@ -384,7 +382,6 @@ fn clip_surface<B: LagrangianBody + ?Sized>(body: &B, grid: &Grid, out: &mut Geo
                         out.pieces.push(Piece {
                             cell: li as u32,
                             nodes: quad.map(|a| a as u32),
-                            area,
                             normal_area: s,
                             weights: w,
                         });

@@ -505,7 +505,14 @@ pub fn correct_momentum(
                 continue;
             }
             if let Some((force, m_f)) = obstruction_force(old, n, h, m_tiny, mass, p_mom, a, f) {
-                v[face_index(n, a, f)] -= dt * force / m_f;
+                let fi = face_index(n, a, f);
+                if old.aperture_at(a, f) <= 0.0 {
+                    // A closed face is a wall: no flux crosses it, and it keeps no velocity of
+                    // its own (gravity alone would accelerate it without bound).
+                    v[fi] = 0.0;
+                } else {
+                    v[fi] -= dt * force / m_f;
+                }
                 impulse[a] -= dt * force;
             }
         }
@@ -520,7 +527,8 @@ pub fn mean_aperture(old: &SolidFractions, new: &SolidFractions, axis: usize, f:
 }
 
 /// Item 2: the volume fluxes of the faces of the union box `lo..hi` times their mean
-/// apertures.
+/// apertures; a closed face (aperture 0) is a wall and keeps no velocity (it would otherwise
+/// carry what the dry-face extrapolation or gravity gave it).
 pub fn scale_fluxes(
     old: &SolidFractions,
     new: &SolidFractions,
@@ -528,14 +536,19 @@ pub fn scale_fluxes(
     hi: [usize; 3],
     n: [usize; 3],
     flux: [&mut [f64]; 3],
+    vel: [&mut [f64]; 3],
 ) {
-    for (a, fl) in flux.into_iter().enumerate() {
+    for (a, (fl, v)) in flux.into_iter().zip(vel).enumerate() {
         let mut top = hi;
         top[a] = (top[a] + 1).min(n[a] + 1);
         for f in box_cells(lo, top) {
             let ap = mean_aperture(old, new, a, f);
             if ap != 1.0 {
-                fl[face_index(n, a, f)] *= ap;
+                let fi = face_index(n, a, f);
+                fl[fi] *= ap;
+                if ap <= 0.0 {
+                    v[fi] = 0.0;
+                }
             }
         }
     }

@@ -178,7 +178,7 @@ pub fn float(f: &FloatSetup) -> Result<Floating, RunError> {
         ));
     }
     positive("cells_per_radius", f.cells_per_radius)?;
-    if !(f.duration > 0.6) {
+    if f.duration.is_nan() || f.duration <= 0.6 {
         return Err(invalid("duration", &format!("must exceed 0.6 s, got {}", f.duration)));
     }
     let mut s = still_tank(RADIUS / f.cells_per_radius, RHO * sg);
@@ -354,7 +354,7 @@ impl Held {
 pub fn held(h: &HeldSetup, mut trace: impl FnMut(&HeldTrace)) -> Result<Held, RunError> {
     positive("draft", h.draft)?;
     positive("cells_per_radius", h.cells_per_radius)?;
-    if !(h.hold > 0.3) {
+    if h.hold.is_nan() || h.hold <= 0.3 {
         return Err(invalid(
             "hold",
             &format!("must exceed the 0.3 s averaged, got {}", h.hold),

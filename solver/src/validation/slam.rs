@@ -87,7 +87,7 @@ pub fn simulation(s: &SlamSetup) -> Result<CelSimulation, RunError> {
     positive("speed", s.speed)?;
     positive("sound_speed", s.sound_speed)?;
     positive("cells_per_radius", s.cells_per_radius as f64)?;
-    if !(s.half_box > 1.0) {
+    if s.half_box.is_nan() || s.half_box <= 1.0 {
         return Err(invalid("half_box", "must exceed 1 (the box must hold the sphere)"));
     }
     let h = r / s.cells_per_radius as f64;
