@@ -35,7 +35,7 @@
 //! Run: `cargo test -p ricochet-solver --release --test diagnosis_cel -- --nocapture`.
 use rand::{Rng, SeedableRng};
 use ricochet_solver::diagnosis::{
-    CEL_FD_STEP, CachedForward, DiagnoseOptions, Diagnosis, FitEffort, LocalForward, NoiseModel, diagnose, synthesize,
+    CEL_FD_STEP, CachedForward, DiagnoseOptions, Diagnosis, ErrorModel, FitEffort, LocalForward, NoiseModel, diagnose, synthesize,
 };
 use ricochet_solver::material::elastomer::SEED_NEO_HOOKEAN_MU;
 use ricochet_solver::scenario::{Extension, ModelKind, Scenario};
@@ -78,14 +78,22 @@ fn options() -> DiagnoseOptions {
     o.folds = 4;
     o.effort = FitEffort {
         grid_per_parameter: 4,
+        starts: 1,
         patience: 2,
         fd_step: CEL_FD_STEP,
     };
     o.refit_effort = FitEffort {
         grid_per_parameter: 0,
+        starts: 1,
         patience: 1,
         fd_step: CEL_FD_STEP,
     };
+    // The synthetic CEL data records V0 exactly, and the budget has no room for the sigma
+    // points (4 coarse CEL runs per impact) or a second selection step.
+    // With Gaussian errors too, this is the diagnosis this test has always measured.
+    o.condition_errors = false;
+    o.max_causes = 1;
+    o.errors = ErrorModel::Gaussian;
     o
 }
 

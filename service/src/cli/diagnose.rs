@@ -1,5 +1,6 @@
 //! `ricochet diagnose --measured FILE [--model rom|cel] [--json] [--report DIR]`: what the
-//! model gets wrong against measured impacts, the cause, and the gain.
+//! model gets wrong against measured impacts, the cause (or two, by forward selection), the
+//! impacts the robust likelihood treats as outliers, and the gain.
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -9,7 +10,9 @@ use ricochet_service::lease::QueuePolicy;
 use ricochet_service::model::ModelRegistry;
 use ricochet_service::queue_forward::QueueForward;
 use ricochet_service::worker::{WorkerConfig, WorkerPool};
-use ricochet_solver::diagnosis::{CachedForward, DiagnoseOptions, LocalForward, MeasuredData, diagnose, write_report};
+use ricochet_solver::diagnosis::{
+    CachedForward, DiagnoseOptions, ErrorModel, LocalForward, MeasuredData, diagnose, write_report,
+};
 use ricochet_solver::scenario::{ModelKind, Scenario};
 
 use super::common;
@@ -35,6 +38,15 @@ pub struct DiagnoseArgs {
     /// Cross-validation folds.
     #[arg(long, default_value_t = 4)]
     pub folds: usize,
+    /// Most causes the forward selection names (1 = the best single cause only).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=4))]
+    pub max_causes: u64,
+    /// Residual law: `student-t` (nu = 4, robust to the odd impact) or `gaussian`.
+    #[arg(long, default_value = "student-t", value_parser = ["student-t", "gaussian"])]
+    pub errors: String,
+    /// Take the recorded V0 and beta as exact (no propagation of `v0_sigma`/`beta_sigma`).
+    #[arg(long)]
+    pub exact_conditions: bool,
     /// Print the result as JSON.
     #[arg(long)]
     pub json: bool,
@@ -76,6 +88,11 @@ pub fn run(args: DiagnoseArgs) -> anyhow::Result<()> {
     if !args.candidates.is_empty() {
         options.candidates = args.candidates.clone();
     }
+    options.max_causes = args.max_causes as usize;
+    if args.errors == "gaussian" {
+        options.errors = ErrorModel::Gaussian;
+    }
+    options.condition_errors = !args.exact_conditions;
     if !args.json {
         eprintln!(
             "diagnosing {} impacts from {} with the {} model; candidates: {}",
@@ -150,6 +167,39 @@ pub fn run(args: DiagnoseArgs) -> anyhow::Result<()> {
             if c.explains { "yes" } else { "no" },
             params.join(" ")
         );
+    }
+    for (k, step) in d.selection.iter().enumerate().skip(1) {
+        println!(
+            "step {}: with {} -> added {}",
+            k + 1,
+            step.extends.join(" + "),
+            step.added.as_deref().unwrap_or("none")
+        );
+        for c in &step.candidates {
+            println!(
+                "  + {:<18} {:>10.1} {:>10.1} {:>12.1} {:>10}",
+                c.name,
+                c.score.nll,
+                c.delta_bic,
+                c.score.heldout_nll,
+                if c.explains { "yes" } else { "no" }
+            );
+        }
+    }
+    if d.outliers.is_empty() {
+        println!("outliers: none");
+    } else {
+        for o in &d.outliers {
+            println!(
+                "outlier: line {} (V0 {:.2} m/s, beta {:.1} deg): residual {:.1} sigma, weight {:.3}{}",
+                o.line,
+                o.v0,
+                o.beta,
+                o.residual,
+                o.weight,
+                if o.near_threshold { ", near a threshold" } else { "" }
+            );
+        }
     }
     println!(
         "held-out RMS residual: baseline {:.2}, chosen {:.2} sigma ({} forward runs, {computed} computed, {:.1} s)",

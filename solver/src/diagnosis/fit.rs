@@ -3,9 +3,11 @@
 //! Each parameter is searched inside a physical range through a smooth bounded transform,
 //! theta = lo + (hi - lo) s(u) (or its logarithmic analogue), s the logistic function, so the
 //! unconstrained Levenberg-Marquardt iteration (crate `levenberg-marquardt`) never leaves the
-//! range. The objective is the chi-square of the normalised continuous residuals; a coarse
-//! grid over the range picks the start (the likelihood can have several basins), and the
-//! outcome term of the likelihood enters the score of the result (see [`super::likelihood`]).
+//! range. The objective is the sum of squared pseudo-residuals of the error model (the
+//! chi-square for Gaussian errors, see [`super::likelihood`]); a coarse grid over the range
+//! gives the best few starts, each iterated to its optimum (the likelihood can have several
+//! basins), and the outcome term of the likelihood enters the score of every point. Several
+//! extensions can be fitted jointly ([`fit_joint`], the forward selection's refit).
 //! The Jacobian is a forward difference in u with step [`FitEffort::fd_step`] (default
 //! [`FD_STEP`]): large enough to step over the time quantisation of the models' metrics. A
 //! coarse CEL run is not smooth in its parameters on that scale (the discrete coupling and the
@@ -15,7 +17,7 @@ use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
 
 use super::forward::{ForwardModel, scenario_for};
-use super::likelihood::{Evaluation, evaluate};
+use super::likelihood::{ErrorModel, Evaluation, evaluate_with};
 use super::measured::MeasuredImpact;
 use crate::metrics::Summary;
 use crate::scenario::{Extension, Scenario};
@@ -91,14 +93,25 @@ pub fn search_space(name: &str, base: &Scenario) -> Vec<ParamSpace> {
     }
 }
 
-/// A fitted candidate.
+/// One evaluated point of a fit's search: parameter values and the NLL there.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ProfilePoint {
+    /// Parameter values, in the fit's parameter order.
+    pub values: Vec<f64>,
+    /// NLL at these values.
+    pub nll: f64,
+}
+
+/// A fitted candidate (one extension or several fitted jointly).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct CandidateFit {
-    /// Extension name.
+    /// Extension name (names joined by `+` for a joint fit).
     pub name: String,
-    /// The fitted extension.
+    /// The fitted extensions, in the order asked for.
+    pub extensions: Vec<Extension>,
+    /// The fitted extension (the last one of a joint fit: the one added).
     pub extension: Extension,
-    /// Parameter values, in [`Extension::parameters`] order.
+    /// Parameter values, in [`Extension::parameters`] order, extension after extension.
     pub values: Vec<f64>,
     /// Standard errors from the Gauss-Newton covariance (J^T J)^-1.
     pub sigmas: Vec<f64>,
@@ -107,6 +120,9 @@ pub struct CandidateFit {
     pub u: Vec<f64>,
     /// The fit at the optimum.
     pub evaluation: Evaluation,
+    /// Every point the search evaluated as a whole (the start grid and each start's end),
+    /// for likelihood profiles.
+    pub profile: Vec<ProfilePoint>,
     /// Forward runs spent.
     pub forward_runs: usize,
 }
@@ -126,8 +142,9 @@ struct Problem<'a> {
     model: &'a dyn ForwardModel,
     base: &'a Scenario,
     impacts: &'a [&'a MeasuredImpact],
-    name: &'a str,
+    names: &'a [&'a str],
     space: &'a [ParamSpace],
+    errors: ErrorModel,
     fd_step: f64,
     u: DVector<f64>,
     cache: Option<(DVector<f64>, Evaluation)>,
@@ -135,23 +152,23 @@ struct Problem<'a> {
 }
 
 impl Problem<'_> {
-    fn extension_at(&self, u: &[f64]) -> Extension {
+    fn extensions_at(&self, u: &[f64]) -> Vec<Extension> {
         let values: Vec<f64> = self.space.iter().zip(u).map(|(p, &x)| p.value(x)).collect();
-        Extension::from_parameters(self.name, &values).expect("search spaces use the extension's own parameters")
+        extensions_from(self.names, self.base, &values)
     }
 
     /// Evaluations at several points in one batch (so a parallel model sees one large batch).
     fn evaluate_many(&mut self, points: &[Vec<f64>]) -> Vec<Evaluation> {
         let mut scenarios = Vec::with_capacity(points.len() * self.impacts.len());
         for u in points {
-            let ext = [self.extension_at(u)];
+            let ext = self.extensions_at(u);
             scenarios.extend(self.impacts.iter().map(|m| scenario_for(self.base, m, &ext)));
         }
         self.runs += scenarios.len();
         let results: Vec<Option<Summary>> = self.model.run_batch(&scenarios).into_iter().map(Result::ok).collect();
         results
             .chunks(self.impacts.len().max(1))
-            .map(|preds| evaluate(self.impacts, preds))
+            .map(|preds| evaluate_with(self.impacts, preds, self.errors))
             .collect()
     }
 
@@ -166,6 +183,25 @@ impl Problem<'_> {
         self.cache = Some((self.u.clone(), e.clone()));
         e
     }
+
+    fn values(&self, u: &[f64]) -> Vec<f64> {
+        self.space.iter().zip(u).map(|(p, &x)| p.value(x)).collect()
+    }
+}
+
+/// The extensions `names` with their parameters taken in turn from `values`.
+fn extensions_from(names: &[&str], base: &Scenario, values: &[f64]) -> Vec<Extension> {
+    let mut at = 0;
+    names
+        .iter()
+        .map(|n| {
+            let k = search_space(n, base).len();
+            let e = Extension::from_parameters(n, &values[at..at + k])
+                .expect("search spaces use the extension's own parameters");
+            at += k;
+            e
+        })
+        .collect()
 }
 
 impl Problem<'_> {
@@ -194,13 +230,13 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for LazyProblem<'_> {
     fn residuals(&self) -> Option<DVector<f64>> {
         let mut p = self.0.borrow_mut();
         let e = p.evaluation_at_current();
-        let r = DVector::from_vec(e.residuals);
+        let r = DVector::from_vec(e.pseudo);
         r.iter().all(|v| v.is_finite()).then_some(r)
     }
 
     fn jacobian(&self) -> Option<DMatrix<f64>> {
         let mut p = self.0.borrow_mut();
-        let r0 = DVector::from_vec(p.evaluation_at_current().residuals);
+        let r0 = DVector::from_vec(p.evaluation_at_current().pseudo);
         let n = p.u.len();
         let h = p.fd_step;
         let points: Vec<Vec<f64>> = (0..n)
@@ -213,7 +249,7 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for LazyProblem<'_> {
         let evals = p.evaluate_many(&points);
         let mut j = DMatrix::zeros(r0.len(), n);
         for (k, e) in evals.iter().enumerate() {
-            for (i, (ri, r0i)) in e.residuals.iter().zip(r0.iter()).enumerate() {
+            for (i, (ri, r0i)) in e.pseudo.iter().zip(r0.iter()).enumerate() {
                 j[(i, k)] = (ri - r0i) / h;
             }
         }
@@ -224,16 +260,21 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for LazyProblem<'_> {
 /// How hard to try.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FitEffort {
-    /// Grid points per parameter for the start (0 = use the warm start only).
+    /// Grid points per parameter for the start (0 = use the warm start only). A
+    /// one-parameter search gets 2 g - 1 points.
     pub grid_per_parameter: usize,
+    /// Levenberg-Marquardt starts: the best this many points of the grid, each iterated to
+    /// its optimum (the likelihood can have several basins, and a strong effect at the edge
+    /// of a range must not be lost to a shallow basin near the start).
+    pub starts: usize,
     /// Levenberg-Marquardt patience (evaluations = patience x (parameters + 1)).
     pub patience: usize,
     /// Forward-difference step of the Jacobian in the transformed parameter u.
     pub fd_step: f64,
 }
 
-/// Fits extension `name` to `impacts`, from `warm_start` (transformed parameters) if given,
-/// else from the best point of a grid over the search space.
+/// Fits extension `name` to `impacts`, from `warm_start` (transformed parameters) if given
+/// and the effort's grid is 0, else from the best points of a grid over the search space.
 pub fn fit_candidate(
     model: &dyn ForwardModel,
     base: &Scenario,
@@ -241,84 +282,166 @@ pub fn fit_candidate(
     name: &str,
     warm_start: Option<&[f64]>,
     effort: FitEffort,
+    errors: ErrorModel,
 ) -> Option<CandidateFit> {
-    let space = search_space(name, base);
-    if space.is_empty() || impacts.is_empty() {
+    match warm_start {
+        Some(u) if effort.grid_per_parameter == 0 => fit_joint(model, base, impacts, &[name], u, effort, errors),
+        Some(u) => {
+            // A grid plus the warm start as one more start point.
+            let mut fit = fit_joint(model, base, impacts, &[name], &[], effort, errors)?;
+            let warm = fit_joint(
+                model,
+                base,
+                impacts,
+                &[name],
+                u,
+                FitEffort {
+                    grid_per_parameter: 0,
+                    ..effort
+                },
+                errors,
+            )?;
+            if warm.evaluation.nll < fit.evaluation.nll {
+                let runs = fit.forward_runs + warm.forward_runs;
+                fit = CandidateFit {
+                    forward_runs: runs,
+                    ..warm
+                };
+            }
+            Some(fit)
+        }
+        None => fit_joint(model, base, impacts, &[name], &[], effort, errors),
+    }
+}
+
+/// Fits the extensions `names` jointly. The first `prefix.len()` transformed parameters start
+/// at `prefix` (an earlier fit's optimum, held there on the grid); the rest start from the
+/// best [`FitEffort::starts`] points of a grid over their ranges. With no parameters left to
+/// grid (or a grid of 0) the fit starts at `prefix` alone (then it must cover every
+/// parameter). Each start is iterated by Levenberg-Marquardt; the best end point is kept.
+pub fn fit_joint(
+    model: &dyn ForwardModel,
+    base: &Scenario,
+    impacts: &[&MeasuredImpact],
+    names: &[&str],
+    prefix: &[f64],
+    effort: FitEffort,
+    errors: ErrorModel,
+) -> Option<CandidateFit> {
+    let space: Vec<ParamSpace> = names.iter().flat_map(|n| search_space(n, base)).collect();
+    let known = |n: &str| {
+        let at: Vec<f64> = search_space(n, base).iter().map(|p| p.value(0.0)).collect();
+        Extension::from_parameters(n, &at).is_some()
+    };
+    if names.is_empty() || !names.iter().all(|n| known(n)) || impacts.is_empty() {
         return None;
     }
+    if prefix.len() > space.len() {
+        return None;
+    }
+    let free = space.len() - prefix.len();
     let mut problem = Problem {
         model,
         base,
         impacts,
-        name,
+        names,
         space: &space,
+        errors,
         fd_step: effort.fd_step,
         u: DVector::zeros(space.len()),
         cache: None,
         runs: 0,
     };
-    let start: Vec<f64> = match warm_start {
-        Some(u) if effort.grid_per_parameter == 0 => u.to_vec(),
-        _ => {
-            // One-parameter candidates get a finer grid: the likelihood along one axis can
-            // have a shallow second basin, and the points are cheap.
-            let k = if space.len() == 1 {
-                2 * effort.grid_per_parameter.max(2) - 1
-            } else {
-                effort.grid_per_parameter.max(2)
-            };
-            let fractions: Vec<f64> = (0..k).map(|i| (i as f64 + 0.5) / k as f64).collect();
-            let mut points: Vec<Vec<f64>> = vec![Vec::new()];
-            for _ in &space {
-                points = points
-                    .into_iter()
-                    .flat_map(|p| {
-                        fractions.iter().map(move |&s| {
-                            let mut q = p.clone();
-                            q.push(ParamSpace::u_at(s));
-                            q
-                        })
-                    })
-                    .collect();
-            }
-            if let Some(u) = warm_start {
-                points.push(u.to_vec());
-            }
-            let evals = problem.evaluate_many(&points);
-            let best = evals
-                .iter()
-                .enumerate()
-                .min_by(|a, b| a.1.nll.total_cmp(&b.1.nll))
-                .map(|(i, _)| i)
-                .unwrap_or(0);
-            points[best].clone()
+    let mut profile = Vec::new();
+    let starts: Vec<Vec<f64>> = if free == 0 || effort.grid_per_parameter == 0 {
+        if free > 0 {
+            return None;
         }
+        vec![prefix.to_vec()]
+    } else {
+        // One-parameter searches get a finer grid: the likelihood along one axis can have a
+        // shallow second basin, and the points are cheap.
+        let k = if free == 1 {
+            2 * effort.grid_per_parameter.max(2) - 1
+        } else {
+            effort.grid_per_parameter.max(2)
+        };
+        let fractions: Vec<f64> = (0..k).map(|i| (i as f64 + 0.5) / k as f64).collect();
+        let mut points: Vec<Vec<f64>> = vec![prefix.to_vec()];
+        for _ in 0..free {
+            points = points
+                .into_iter()
+                .flat_map(|p| {
+                    fractions.iter().map(move |&s| {
+                        let mut q = p.clone();
+                        q.push(ParamSpace::u_at(s));
+                        q
+                    })
+                })
+                .collect();
+        }
+        let evals = problem.evaluate_many(&points);
+        for (u, e) in points.iter().zip(&evals) {
+            profile.push(ProfilePoint {
+                values: problem.values(u),
+                nll: e.nll,
+            });
+        }
+        let mut order: Vec<usize> = (0..points.len()).collect();
+        order.sort_by(|&a, &b| evals[a].nll.total_cmp(&evals[b].nll));
+        order
+            .into_iter()
+            .take(effort.starts.max(1))
+            .map(|i| points[i].clone())
+            .collect()
     };
-    problem.u = DVector::from_vec(start.clone());
-    let lazy = LazyProblem(std::cell::RefCell::new(problem));
-    let (lazy, _report) = LevenbergMarquardt::new()
-        .with_patience(effort.patience.max(1))
-        .minimize(lazy);
-    let mut problem = lazy.0.into_inner();
-    let mut evaluation = problem.evaluation_at_current();
-    // Guard: keep the start if the iteration went astray (a non-finite step, a worse point).
-    let start_eval = problem.evaluate_many(std::slice::from_ref(&start)).remove(0);
-    if start_eval.nll < evaluation.nll {
-        problem.u = DVector::from_vec(start);
-        problem.cache = Some((problem.u.clone(), start_eval.clone()));
-        evaluation = start_eval;
+    let mut best: Option<(Vec<f64>, Evaluation)> = None;
+    for start in starts {
+        problem.u = DVector::from_vec(start.clone());
+        problem.cache = None;
+        if space.is_empty() {
+            // A switch without parameters: nothing to iterate.
+            let e = problem.evaluation_at_current();
+            best = Some((Vec::new(), e));
+            break;
+        }
+        let lazy = LazyProblem(std::cell::RefCell::new(problem));
+        let (lazy, _report) = LevenbergMarquardt::new()
+            .with_patience(effort.patience.max(1))
+            .minimize(lazy);
+        problem = lazy.0.into_inner();
+        let mut u = problem.u.as_slice().to_vec();
+        let mut evaluation = problem.evaluation_at_current();
+        // Guard: keep the start if the iteration went astray (a non-finite step, a worse
+        // point).
+        let start_eval = problem.evaluate_many(std::slice::from_ref(&start)).remove(0);
+        if !(evaluation.nll <= start_eval.nll) {
+            u = start;
+            evaluation = start_eval;
+        }
+        profile.push(ProfilePoint {
+            values: problem.values(&u),
+            nll: evaluation.nll,
+        });
+        if best.as_ref().is_none_or(|(_, b)| evaluation.nll < b.nll) {
+            best = Some((u, evaluation));
+        }
     }
-    let u = problem.u.as_slice().to_vec();
-    let values: Vec<f64> = space.iter().zip(&u).map(|(p, &x)| p.value(x)).collect();
+    let (u, evaluation) = best?;
+    problem.u = DVector::from_vec(u.clone());
+    problem.cache = Some((problem.u.clone(), evaluation.clone()));
+    let values = problem.values(&u);
     let sigmas = parameter_sigmas(&LazyProblem(std::cell::RefCell::new(problem)), &space, &u);
-    let extension = Extension::from_parameters(name, &values)?;
+    let extensions = extensions_from(names, base, &values);
     Some(CandidateFit {
-        name: name.to_string(),
-        extension,
+        name: names.join("+"),
+        extension: *extensions.last()?,
+        extensions,
         values,
         sigmas: sigmas.0,
         u,
         evaluation,
+        profile,
         forward_runs: sigmas.1,
     })
 }
@@ -326,6 +449,9 @@ pub fn fit_candidate(
 /// Standard errors sqrt(diag (J^T J)^-1) mapped through d theta / d u; also returns the
 /// forward runs the problem spent in all.
 fn parameter_sigmas(problem: &LazyProblem<'_>, space: &[ParamSpace], u: &[f64]) -> (Vec<f64>, usize) {
+    if space.is_empty() {
+        return (Vec::new(), problem.0.borrow().runs);
+    }
     let sig = problem
         .jacobian()
         .and_then(|j| (j.transpose() * &j).try_inverse())

@@ -2,7 +2,9 @@
 //! `data/measured/README.md`).
 //!
 //! Columns (SI units, angles in degrees): `v0` (m/s), `beta` (deg below horizontal),
-//! optional `shear_modulus` (Pa, long-term; blank = the scenario's), then observables
+//! optional `v0_sigma` (m/s, the standard uncertainty of the recorded speed; blank = 3 % of
+//! V0, the seed's camera figure), optional `beta_sigma` (deg; blank = 0, the angle taken as
+//! exact), optional `shear_modulus` (Pa, long-term; blank = the scenario's), then observables
 //! `outcome` (skip | transitional | sink), `collision_time` (s), `deformation_time` (s),
 //! `exit_speed` (m/s), `exit_angle` (deg), `max_aspect_ratio` (-), each with a `_sigma`
 //! column (the standard uncertainty; for `outcome_sigma`, the probability that the recorded
@@ -89,6 +91,13 @@ pub struct MeasuredImpact {
     pub v0: f64,
     /// Impact angle (deg below the horizontal).
     pub beta: f64,
+    /// Standard uncertainty of the recorded V0 (m/s), if the file gives it (else
+    /// [`DEFAULT_V0_REL`] x V0, see [`MeasuredImpact::v0_sigma`]).
+    #[serde(default)]
+    pub v0_sigma: Option<f64>,
+    /// Standard uncertainty of the recorded beta (deg), if the file gives it (else 0).
+    #[serde(default)]
+    pub beta_sigma: Option<f64>,
     /// Long-term shear modulus of the sphere (Pa), if given.
     pub shear_modulus: Option<f64>,
     /// Recorded outcome.
@@ -99,7 +108,21 @@ pub struct MeasuredImpact {
     pub values: [Option<Measurement>; 5],
 }
 
+/// Relative standard uncertainty of a recorded V0 when the file gives none: the seed's
+/// +-3 % (section 6), read as one standard uncertainty.
+pub const DEFAULT_V0_REL: f64 = 0.03;
+
 impl MeasuredImpact {
+    /// Standard uncertainty of the recorded V0 (m/s): the `v0_sigma` column, else 3 % of V0.
+    pub fn v0_sigma(&self) -> f64 {
+        self.v0_sigma.unwrap_or(DEFAULT_V0_REL * self.v0)
+    }
+
+    /// Standard uncertainty of the recorded beta (deg): the `beta_sigma` column, else 0.
+    pub fn beta_sigma(&self) -> f64 {
+        self.beta_sigma.unwrap_or(0.0)
+    }
+
     /// The measurement of `obs`, if recorded.
     pub fn get(&self, obs: Observable) -> Option<Measurement> {
         self.values[Observable::ALL.iter().position(|o| *o == obs).expect("listed")]
@@ -159,6 +182,8 @@ impl MeasuredData {
         let mut known: Vec<String> = vec![
             "v0".into(),
             "beta".into(),
+            "v0_sigma".into(),
+            "beta_sigma".into(),
             "shear_modulus".into(),
             "outcome".into(),
             "outcome_sigma".into(),
@@ -226,6 +251,22 @@ impl MeasuredData {
             if !(-90.0..=90.0).contains(&beta) {
                 return Err(err(lineno, "beta", format!("{beta} deg is outside [-90, 90]")));
             }
+            let v0_sigma = number("v0_sigma")?;
+            if let Some(s) = v0_sigma
+                && !(s > 0.0 && s < v0)
+            {
+                return Err(err(
+                    lineno,
+                    "v0_sigma",
+                    format!("{s} m/s must be positive and below V0 ({v0} m/s)"),
+                ));
+            }
+            let beta_sigma = number("beta_sigma")?;
+            if let Some(s) = beta_sigma
+                && !(0.0..=30.0).contains(&s)
+            {
+                return Err(err(lineno, "beta_sigma", format!("{s} deg is outside [0, 30]")));
+            }
             let shear_modulus = number("shear_modulus")?;
             if let Some(g) = shear_modulus
                 && g <= 0.0
@@ -268,6 +309,8 @@ impl MeasuredData {
                 line: lineno,
                 v0,
                 beta,
+                v0_sigma,
+                beta_sigma,
                 shear_modulus,
                 outcome,
                 outcome_sigma,
@@ -280,15 +323,25 @@ impl MeasuredData {
         Ok(Self { impacts })
     }
 
-    /// The data as CSV in the documented format (every column present).
+    /// The data as CSV in the documented format (every column present; `v0_sigma` and
+    /// `beta_sigma` only when some impact gives them).
     pub fn to_csv(&self) -> String {
-        let mut out = String::from("v0,beta,shear_modulus,outcome,outcome_sigma");
+        let conditions = self.impacts.iter().any(|m| m.v0_sigma.is_some() || m.beta_sigma.is_some());
+        let mut out = String::from("v0,beta,");
+        if conditions {
+            out.push_str("v0_sigma,beta_sigma,");
+        }
+        out.push_str("shear_modulus,outcome,outcome_sigma");
         for o in Observable::ALL {
             let _ = write!(out, ",{0},{0}_sigma", o.name());
         }
         out.push('\n');
         for m in &self.impacts {
             let _ = write!(out, "{},{},", m.v0, m.beta);
+            if conditions {
+                let cell = |v: Option<f64>| v.map(|x| format!("{x:.4e}")).unwrap_or_default();
+                let _ = write!(out, "{},{},", cell(m.v0_sigma), cell(m.beta_sigma));
+            }
             if let Some(g) = m.shear_modulus {
                 let _ = write!(out, "{g}");
             }

@@ -132,12 +132,100 @@ fn measured_csv_round_trip_and_errors_name_line_and_column() {
         ("v0,beta\n10,20,5\n", 2, "-", "fields"),
         ("v0,beta\n10,95\n", 2, "beta", "outside"),
         ("v0,beta\n10,inf\n", 2, "beta", "not finite"),
+        ("v0,beta,v0_sigma\n10,20,0.3\n10,20,-0.3\n", 3, "v0_sigma", "positive"),
+        ("v0,beta,v0_sigma\n10,20,12\n", 2, "v0_sigma", "below V0"),
+        ("v0,beta,v0_sigma\n10,20,fast\n", 2, "v0_sigma", "not a number"),
+        ("v0,beta,beta_sigma\n10,20,45\n", 2, "beta_sigma", "outside"),
+        ("v0,beta,beta_sigma\n10,20,-1\n", 2, "beta_sigma", "outside"),
     ];
     for (text, line, column, reason) in cases {
         let e = MeasuredData::from_csv_str(text, "t.csv").unwrap_err();
         assert_eq!((e.line, e.column.as_str()), (line, column), "{text:?}: {e}");
         assert!(e.reason.contains(reason), "{text:?}: {e}");
     }
+}
+
+/// The condition columns: blank means 3 % of V0 and an exact angle; given values round-trip.
+#[test]
+fn condition_uncertainties_default_and_round_trip() {
+    let d = MeasuredData::from_csv_str("v0,beta,v0_sigma,beta_sigma\n20,30,,\n10,20,0.2,1.5\n", "c.csv").unwrap();
+    assert!((d.impacts[0].v0_sigma() - 0.6).abs() < 1e-12);
+    assert_eq!(d.impacts[0].beta_sigma(), 0.0);
+    assert_eq!((d.impacts[1].v0_sigma(), d.impacts[1].beta_sigma()), (0.2, 1.5));
+    let back = MeasuredData::from_csv_str(&d.to_csv(), "back.csv").unwrap();
+    assert_eq!(back.impacts[1].v0_sigma, Some(0.2));
+    assert_eq!(back.impacts[1].beta_sigma, Some(1.5));
+    assert_eq!(back.impacts[0].v0_sigma, None);
+    // Without condition columns the CSV keeps its former layout.
+    let plain = data_with(&[], 4).to_csv();
+    assert!(plain.starts_with("v0,beta,shear_modulus,"), "{}", &plain[..40]);
+}
+
+/// The propagated variance is the first-order term for a linear observable (exit speed
+/// 0.8 V0 in the closed form: (0.8 s_V0)^2) and an impact at an outcome threshold gets a
+/// larger chance of a disagreeing outcome.
+#[test]
+fn condition_errors_propagate_sensitivities() {
+    let base = Scenario::default();
+    let text = "v0,beta,v0_sigma,beta_sigma,outcome,exit_speed,exit_speed_sigma\n20,40,0.5,,skip,16,0.5\n20,5.0,0.5,1,transitional,16,0.5\n";
+    let data = MeasuredData::from_csv_str(text, "t.csv").unwrap();
+    let impacts: Vec<&MeasuredImpact> = data.impacts.iter().collect();
+    let centre = predict(&ClosedForm, &base, &impacts, &[]);
+    let mut runs = 0;
+    let terms = condition_sensitivities(&ClosedForm, &base, &impacts, &centre, &mut runs);
+    assert_eq!(runs, 2 + 4, "sigma points: 2 for V0 alone, 4 with beta");
+    let k = Observable::ALL.iter().position(|o| *o == Observable::ExitSpeed).unwrap();
+    assert!((terms[0].variance[k] - (0.8_f64 * 0.5).powi(2)).abs() < 1e-9, "{:?}", terms[0]);
+    // Exit angle 0.6 beta - 3: 0 deg at beta = 5, so beta +- 1 deg crosses 0 (sink below).
+    assert!(!terms[0].near_threshold());
+    assert!(terms[1].near_threshold(), "{:?}", terms[1]);
+    let eff = with_condition_errors(&impacts, &terms);
+    assert!((eff[0].get(Observable::ExitSpeed).unwrap().sigma - (0.25_f64 + 0.16).sqrt()).abs() < 1e-9);
+    assert_eq!(eff[0].outcome_sigma, 0.05);
+    assert!(eff[1].outcome_sigma > 0.1, "{}", eff[1].outcome_sigma);
+}
+
+/// The Student-t law: pseudo-residuals square to rho, small residuals are nearly Gaussian,
+/// large ones grow only logarithmically and are listed as outliers.
+#[test]
+fn student_t_is_robust_and_names_outliers() {
+    let t = ErrorModel::StudentT { nu: 4.0 };
+    for r in [-7.0, -1.0, 0.0, 0.3, 2.0, 40.0] {
+        assert!((t.pseudo(r).powi(2) - t.rho(r)).abs() < 1e-9);
+        assert_eq!(t.pseudo(r).signum(), if r == 0.0 { 0.0_f64.signum() } else { r.signum() });
+    }
+    assert!((t.rho(0.01) / (1.25 * 0.0001) - 1.0).abs() < 1e-3);
+    assert!(t.rho(40.0) < 30.0 && ErrorModel::Gaussian.rho(40.0) == 1600.0);
+    assert!((t.weight(12.0_f64.sqrt()) - OUTLIER_WEIGHT).abs() < 1e-12);
+    let text = "v0,beta,exit_speed,exit_speed_sigma\n20,30,16,0.5\n20,30,26,0.5\n";
+    let data = MeasuredData::from_csv_str(text, "o.csv").unwrap();
+    let impacts: Vec<&MeasuredImpact> = data.impacts.iter().collect();
+    let preds = predict(&ClosedForm, &Scenario::default(), &impacts, &[]);
+    let out = likelihood::outliers(&impacts, &preds, t);
+    assert_eq!(out.len(), 1);
+    assert_eq!(out[0].0, 1);
+    assert!((out[0].1 + 20.0).abs() < 1e-9);
+    assert!(likelihood::outliers(&impacts, &preds, ErrorModel::Gaussian).is_empty());
+}
+
+/// Two hidden causes are both named by the forward selection, and one cause stops at one.
+#[test]
+fn forward_selection_names_two_causes_and_stops_at_one() {
+    let base = Scenario::default();
+    let opts = DiagnoseOptions::for_model(crate::scenario::ModelKind::Rom);
+    let two = [
+        Extension::InterfaceFriction { mu: 0.15 },
+        Extension::StrainStiffening { alpha: 4.0 },
+    ];
+    let d = diagnose(&ClosedForm, &base, &data_with(&two, 21), &opts).unwrap();
+    let mut named = d.causes.clone();
+    named.sort();
+    assert_eq!(named, ["interface_friction", "strain_stiffening"], "{}", d.verdict);
+    assert_eq!(d.selection.len(), 2);
+    assert_eq!(d.parameters.len(), 2);
+    let one = diagnose(&ClosedForm, &base, &data_with(&two[..1], 22), &opts).unwrap();
+    assert_eq!(one.causes, ["interface_friction"], "{}", one.verdict);
+    assert_eq!(one.selection[1].added, None);
 }
 
 #[test]
