@@ -106,7 +106,7 @@ impl DiagnoseOptions {
             tie_margin: 6.0,
             effort: FitEffort {
                 grid_per_parameter: 5,
-                starts: 3,
+                starts: 2,
                 patience: 6,
                 fd_step,
             },
@@ -347,7 +347,14 @@ impl Scoring<'_> {
         forward_runs: &mut usize,
     ) -> Option<(CandidateScore, CandidateFit)> {
         let o = self.options;
-        let full = fit_joint(self.model, self.base, &self.all, names, prefix, o.effort, o.errors)?;
+        // Beyond the first cause the grid covers only the added candidate and starts from
+        // the causes' optimum: one start.
+        let effort = if prefix.is_empty() {
+            o.effort
+        } else {
+            FitEffort { starts: 1, ..o.effort }
+        };
+        let full = fit_joint(self.model, self.base, &self.all, names, prefix, effort, o.errors)?;
         *forward_runs += full.forward_runs;
         let k = full.values.len();
         let mut held_nll = 0.0;

@@ -15,7 +15,7 @@ use crate::metrics::Summary;
 /// Writes `summary.md`, `residuals-before.svg` and `residuals-after.svg` into `dir`.
 pub fn write_report(diagnosis: &Diagnosis, data: &MeasuredData, dir: &Path) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
-    std::fs::write(dir.join("summary.md"), markdown(diagnosis))?;
+    std::fs::write(dir.join("summary.md"), markdown(diagnosis, data))?;
     plot(
         &dir.join("residuals-before.svg"),
         "Baseline: normalised residuals",
@@ -107,7 +107,7 @@ fn profile_plot(path: &Path, d: &Diagnosis, c: &CandidateScore) -> std::io::Resu
     root.present().map_err(|e| io(e.to_string()))
 }
 
-fn markdown(d: &Diagnosis) -> String {
+fn markdown(d: &Diagnosis, data: &MeasuredData) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -119,6 +119,30 @@ fn markdown(d: &Diagnosis) -> String {
     let _ = writeln!(s, "| observable | n | mean | rms |\n| --- | ---: | ---: | ---: |");
     for r in &d.residuals {
         let _ = writeln!(s, "| {} | {} | {:.2} | {:.2} |", r.observable, r.count, r.mean, r.rms);
+    }
+    if data.impacts.iter().any(|m| m.outcome.is_some()) {
+        let _ = writeln!(
+            s,
+            "\n## Outcomes\n\n| line | V0 (m/s) | beta (deg) | recorded | baseline | chosen model |\n| ---: | ---: | ---: | --- | --- | --- |"
+        );
+        let name = |p: Option<&Summary>| p.map(|p| p.outcome.name()).unwrap_or("failed");
+        for (k, m) in data.impacts.iter().enumerate() {
+            let Some(recorded) = m.outcome else { continue };
+            let before = name(d.baseline_predictions.get(k).and_then(Option::as_ref));
+            let after = name(d.chosen_predictions.get(k).and_then(Option::as_ref));
+            let mark = |p: &str| if p == recorded.name() { p.to_string() } else { format!("**{p}**") };
+            let _ = writeln!(
+                s,
+                "| {} | {:.2} | {:.1} | {} | {} | {} |",
+                m.line,
+                m.v0,
+                m.beta,
+                recorded.name(),
+                mark(before),
+                mark(after)
+            );
+        }
+        let _ = writeln!(s, "\nA wrong prediction is in bold.");
     }
     let sig: Vec<_> = d.trends.iter().filter(|t| t.significant).collect();
     let _ = writeln!(s, "\n## Significant residual trends (|t| > 3)\n");
