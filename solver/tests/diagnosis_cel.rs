@@ -35,7 +35,8 @@
 //! Run: `cargo test -p ricochet-solver --release --test diagnosis_cel -- --nocapture`.
 use rand::{Rng, SeedableRng};
 use ricochet_solver::diagnosis::{
-    CEL_FD_STEP, CachedForward, DiagnoseOptions, Diagnosis, ErrorModel, FitEffort, LocalForward, NoiseModel, diagnose, synthesize,
+    CEL_FD_STEP, CachedForward, DiagnoseOptions, Diagnosis, ErrorModel, FitEffort, LocalForward, NoiseModel, diagnose,
+    synthesize,
 };
 use ricochet_solver::material::elastomer::SEED_NEO_HOOKEAN_MU;
 use ricochet_solver::scenario::{Extension, ModelKind, Scenario};

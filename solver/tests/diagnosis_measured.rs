@@ -15,7 +15,15 @@ fn seed_table7_is_the_papers_matrix() {
         (40.0, [14.28, 16.20, 35.70]),
     ];
     let text = std::fs::read_to_string(&path).unwrap();
-    for needed in ["Table 7", "+-3%", "diagonal", "OUR READING", "OUR ASSUMPTION", "+-20 %", "+-60 %"] {
+    for needed in [
+        "Table 7",
+        "+-3%",
+        "diagonal",
+        "OUR READING",
+        "OUR ASSUMPTION",
+        "+-20 %",
+        "+-60 %",
+    ] {
         assert!(text.contains(needed), "the header lacks `{needed}`");
     }
     for (column, (beta, speeds)) in table.iter().enumerate() {

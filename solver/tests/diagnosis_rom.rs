@@ -104,7 +104,13 @@ fn run_draw(truth: Vec<Extension>, seed: u64) -> Draw {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let noise = noise(&mut rng);
     let mut conditions = realistic_conditions(LAB_IMPACTS, seed, &base);
-    conditions.extend(threshold_conditions(&model, &base, &truth, THRESHOLD_IMPACTS, seed ^ 0x7e));
+    conditions.extend(threshold_conditions(
+        &model,
+        &base,
+        &truth,
+        THRESHOLD_IMPACTS,
+        seed ^ 0x7e,
+    ));
     let data = synthesize(&model, &base, &conditions, &truth, noise, seed ^ 0x5eed);
     let options = DiagnoseOptions::for_model(ModelKind::Rom);
     let started = std::time::Instant::now();

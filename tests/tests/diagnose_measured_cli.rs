@@ -19,7 +19,16 @@ fn seed_table7_through_the_queue() {
     let queue = sqlite_url(dir.path(), "q.db");
     let report = dir.path().join("report");
     let o = Command::new(ricochet_bin())
-        .args(["diagnose", "--model", "rom", "--json", "--workers", "2", "--queue", &queue])
+        .args([
+            "diagnose",
+            "--model",
+            "rom",
+            "--json",
+            "--workers",
+            "2",
+            "--queue",
+            &queue,
+        ])
         .arg("--report")
         .arg(&report)
         .arg("--measured")

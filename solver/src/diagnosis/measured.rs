@@ -326,7 +326,10 @@ impl MeasuredData {
     /// The data as CSV in the documented format (every column present; `v0_sigma` and
     /// `beta_sigma` only when some impact gives them).
     pub fn to_csv(&self) -> String {
-        let conditions = self.impacts.iter().any(|m| m.v0_sigma.is_some() || m.beta_sigma.is_some());
+        let conditions = self
+            .impacts
+            .iter()
+            .any(|m| m.v0_sigma.is_some() || m.beta_sigma.is_some());
         let mut out = String::from("v0,beta,");
         if conditions {
             out.push_str("v0_sigma,beta_sigma,");

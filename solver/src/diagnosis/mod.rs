@@ -598,9 +598,15 @@ pub fn diagnose(
     };
     let gain = Gain {
         before: baseline.heldout_rms,
-        after: chosen_score.as_ref().map(|c| c.score.heldout_rms).unwrap_or(baseline.heldout_rms),
+        after: chosen_score
+            .as_ref()
+            .map(|c| c.score.heldout_rms)
+            .unwrap_or(baseline.heldout_rms),
         before_nll: baseline.heldout_nll,
-        after_nll: chosen_score.as_ref().map(|c| c.score.heldout_nll).unwrap_or(baseline.heldout_nll),
+        after_nll: chosen_score
+            .as_ref()
+            .map(|c| c.score.heldout_nll)
+            .unwrap_or(baseline.heldout_nll),
     };
     let parameters = chosen_score.as_ref().map(|c| c.parameters.clone()).unwrap_or_default();
     let params_text = parameters
@@ -620,7 +626,11 @@ pub fn diagnose(
         ),
     };
     if !causes.is_empty() && !tie.is_empty() {
-        let _ = write!(verdict, "; then a tie: {} explain the rest equally well", tie.join(" and "));
+        let _ = write!(
+            verdict,
+            "; then a tie: {} explain the rest equally well",
+            tie.join(" and ")
+        );
     }
     let outlier_list = likelihood::outliers(&all, &chosen_predictions, options.errors)
         .into_iter()

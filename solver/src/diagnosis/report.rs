@@ -7,9 +7,9 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{CandidateScore, Diagnosis};
 use super::likelihood::impact_residuals;
 use super::measured::{MeasuredData, MeasuredImpact, Observable};
+use super::{CandidateScore, Diagnosis};
 use crate::metrics::Summary;
 
 /// Writes `summary.md`, `residuals-before.svg` and `residuals-after.svg` into `dir`.
@@ -65,7 +65,11 @@ fn profile_plot(path: &Path, d: &Diagnosis, c: &CandidateScore) -> std::io::Resu
         let (xlo, xhi) = (x_of(p.lo), x_of(p.hi));
         let ys: Vec<f64> = best.iter().map(|b| b.1).collect();
         let ymax = ys.iter().copied().fold(15.0_f64, f64::max);
-        let ymin = ys.iter().copied().fold(-15.0_f64, f64::min).max(-10.0 * ymax.abs().max(15.0));
+        let ymin = ys
+            .iter()
+            .copied()
+            .fold(-15.0_f64, f64::min)
+            .max(-10.0 * ymax.abs().max(15.0));
         let pad = 0.05 * (ymax - ymin);
         let mut chart = ChartBuilder::on(area)
             .caption(format!("{}: {}", c.name, p.name), ("sans-serif", 18))
@@ -130,7 +134,13 @@ fn markdown(d: &Diagnosis, data: &MeasuredData) -> String {
             let Some(recorded) = m.outcome else { continue };
             let before = name(d.baseline_predictions.get(k).and_then(Option::as_ref));
             let after = name(d.chosen_predictions.get(k).and_then(Option::as_ref));
-            let mark = |p: &str| if p == recorded.name() { p.to_string() } else { format!("**{p}**") };
+            let mark = |p: &str| {
+                if p == recorded.name() {
+                    p.to_string()
+                } else {
+                    format!("**{p}**")
+                }
+            };
             let _ = writeln!(
                 s,
                 "| {} | {:.2} | {:.1} | {} | {} | {} |",

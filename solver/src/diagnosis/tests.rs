@@ -174,8 +174,15 @@ fn condition_errors_propagate_sensitivities() {
     let mut runs = 0;
     let terms = condition_sensitivities(&ClosedForm, &base, &impacts, &centre, &mut runs);
     assert_eq!(runs, 2 + 4, "sigma points: 2 for V0 alone, 4 with beta");
-    let k = Observable::ALL.iter().position(|o| *o == Observable::ExitSpeed).unwrap();
-    assert!((terms[0].variance[k] - (0.8_f64 * 0.5).powi(2)).abs() < 1e-9, "{:?}", terms[0]);
+    let k = Observable::ALL
+        .iter()
+        .position(|o| *o == Observable::ExitSpeed)
+        .unwrap();
+    assert!(
+        (terms[0].variance[k] - (0.8_f64 * 0.5).powi(2)).abs() < 1e-9,
+        "{:?}",
+        terms[0]
+    );
     // Exit angle 0.6 beta - 3: 0 deg at beta = 5, so beta +- 1 deg crosses 0 (sink below).
     assert!(!terms[0].near_threshold());
     assert!(terms[1].near_threshold(), "{:?}", terms[1]);
@@ -192,7 +199,10 @@ fn student_t_is_robust_and_names_outliers() {
     let t = ErrorModel::StudentT { nu: 4.0 };
     for r in [-7.0, -1.0, 0.0, 0.3, 2.0, 40.0] {
         assert!((t.pseudo(r).powi(2) - t.rho(r)).abs() < 1e-9);
-        assert_eq!(t.pseudo(r).signum(), if r == 0.0 { 0.0_f64.signum() } else { r.signum() });
+        assert_eq!(
+            t.pseudo(r).signum(),
+            if r == 0.0 { 0.0_f64.signum() } else { r.signum() }
+        );
     }
     assert!((t.rho(0.01) / (1.25 * 0.0001) - 1.0).abs() < 1e-3);
     assert!(t.rho(40.0) < 30.0 && ErrorModel::Gaussian.rho(40.0) == 1600.0);
