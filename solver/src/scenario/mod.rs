@@ -1,5 +1,5 @@
 //! The impact scenario: every input of one simulated impact, with the seed's defaults
-//! (DESIGN.md section 3). Serde, TOML and JSON; unknown fields are rejected, and
+//! (docs/model/design.md section 3). Serde, TOML and JSON; unknown fields are rejected, and
 //! [`Scenario::validate`] rejects out-of-range values naming the field.
 //!
 //! Units: SI, except angles, which users give in degrees (`impact.beta`), as in the paper.
@@ -195,7 +195,7 @@ pub struct TankSpec {
     pub height: f64,
     /// Width along z of the half model (m). Seed: 0.10.
     pub width: f64,
-    /// Water depth (m). Not in the seed; 0.15 m assumed (DESIGN.md section 3).
+    /// Water depth (m). Not in the seed; 0.15 m assumed (docs/model/design.md section 3).
     pub water_depth: f64,
     /// Eulerian cell size (m). Seed: 6 mm.
     pub mesh_size: f64,
@@ -249,9 +249,9 @@ pub struct ImpactSpec {
     pub beta: f64,
     /// Initial spin about z (rad/s, positive counter-clockwise seen from +z).
     pub spin: f64,
-    /// Initial x of the centre (m). DESIGN.md: 0.10.
+    /// Initial x of the centre (m). docs/model/design.md: 0.10.
     pub start_x: f64,
-    /// Gap between the lowest point and the surface at the start (m). DESIGN.md: 1 mm.
+    /// Gap between the lowest point and the surface at the start (m). docs/model/design.md: 1 mm.
     pub clearance: f64,
 }
 
@@ -292,10 +292,33 @@ pub enum Friction {
     NoSlip,
 }
 
+/// How the sphere and the water are coupled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CouplingKind {
+    /// Penalty springs at points on the sphere's surface ([`crate::coupling`]).
+    #[default]
+    Penalty,
+    /// Cut cells: the water keeps out of the sphere's volume and pushes on it through the
+    /// obstructed faces ([`crate::coupling::cut_cell`]); frictionless.
+    CutCell,
+}
+
+impl CouplingKind {
+    /// Whether this is the default (left out of a serialised scenario, so that the inputs
+    /// hash of a scenario that does not choose is the same as before the choice existed).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
 /// Sphere-water coupling.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CouplingSpec {
+    /// The coupling method; the penalty fields below apply to `penalty`.
+    #[serde(skip_serializing_if = "CouplingKind::is_default")]
+    pub kind: CouplingKind,
     /// Tangential behaviour.
     pub friction: Friction,
     /// Penalty factor PFAC (-): k = PFAC K A^2 / V.
@@ -320,6 +343,7 @@ pub struct CouplingSpec {
 impl Default for CouplingSpec {
     fn default() -> Self {
         Self {
+            kind: CouplingKind::default(),
             friction: Friction::None,
             penalty_factor: 0.1,
             damping_ratio: 0.5,
@@ -381,7 +405,7 @@ pub struct Scenario {
     pub duration: f64,
     /// Stop as soon as the outcome is settled (clear of the water and rising, or sunk).
     pub stop_when_settled: bool,
-    /// Model extensions (DESIGN.md section 7), applied by [`Scenario::effective`].
+    /// Model extensions (docs/model/design.md section 7), applied by [`Scenario::effective`].
     pub extensions: Vec<Extension>,
     /// Outputs.
     pub outputs: OutputSpec,
@@ -527,6 +551,13 @@ impl Scenario {
         check_range("coupling.sample_offset", c.sample_offset, -1.0, 1.0)?;
         if let Friction::Coulomb { mu } = c.friction {
             check_range("coupling.friction.mu", mu, 0.0, 10.0)?;
+        }
+        if c.kind == CouplingKind::CutCell && c.friction != Friction::None {
+            return Err(ScenarioError::Invalid {
+                field: "coupling.friction".into(),
+                value: f64::NAN,
+                reason: "the cut-cell coupling is frictionless: choose coupling.kind = \"penalty\" for friction".into(),
+            });
         }
         check_range("gravity", self.gravity, 0.0, 100.0)?;
         check_range("duration", self.duration, 1e-6, 10.0)?;
