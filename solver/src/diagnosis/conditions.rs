@@ -23,16 +23,19 @@
 //!
 //! eps being the file's `outcome_sigma` (the chance the recording itself is wrong).
 //!
-//! The sensitivities are those of the baseline model, computed once (4 runs per impact, 2
-//! when beta is exact): every candidate is then scored with the same uncertainties, so their
-//! likelihoods stay comparable (the normalisation sum ln sigma_eff is common to all of them).
+//! The sensitivities are those of the model a selection step extends (the baseline at the
+//! first step, the model with the causes chosen so far after; 4 runs per impact, 2 when beta
+//! is exact): every candidate of a step is scored with the same uncertainties as the model it
+//! must beat, so their likelihoods stay comparable (the normalisation sum ln sigma_eff is
+//! common to all of them), and a strong first cause does not leave the next step judging
+//! threshold impacts by the baseline's thresholds.
 //! A systematic bias of V0 (the `impact_speed_bias` candidate) shifts every impact the same
 //! way; this scatter is independent between impacts, so the two stay apart: the bias is one
 //! parameter that 30 impacts pin down to about s_V0 / sqrt(30).
 use super::forward::{ForwardModel, scenario_for};
 use super::measured::{MeasuredImpact, Observable};
 use crate::metrics::Summary;
-use crate::scenario::Scenario;
+use crate::scenario::{Extension, Scenario};
 
 /// The condition-error terms of one impact.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -53,11 +56,13 @@ impl ConditionSensitivity {
     }
 }
 
-/// Runs the model at the sigma points of every impact (`centre[k]` is the run at the recorded
-/// condition) and returns the terms; runs spent are added to `runs`.
+/// Runs the model (`base` with `extensions`) at the sigma points of every impact
+/// (`centre[k]` is its run at the recorded condition) and returns the terms; runs spent are
+/// added to `runs`.
 pub fn condition_sensitivities(
     model: &dyn ForwardModel,
     base: &Scenario,
+    extensions: &[Extension],
     impacts: &[&MeasuredImpact],
     centre: &[Option<Summary>],
     runs: &mut usize,
@@ -79,7 +84,7 @@ pub fn condition_sensitivities(
                 ..(*m).clone()
             };
             owners.push(k);
-            scenarios.push(scenario_for(base, &moved, &[]));
+            scenarios.push(scenario_for(base, &moved, extensions));
         }
     }
     *runs += scenarios.len();

@@ -323,7 +323,8 @@ fn is_known(name: &str, base: &Scenario) -> bool {
 struct Scoring<'a> {
     model: &'a dyn ForwardModel,
     base: &'a Scenario,
-    all: Vec<&'a MeasuredImpact>,
+    /// The impacts with the effective uncertainties of the current step.
+    all: Vec<MeasuredImpact>,
     fold_of: Vec<usize>,
     options: &'a DiagnoseOptions,
     n_obs: f64,
@@ -332,8 +333,8 @@ struct Scoring<'a> {
 impl Scoring<'_> {
     fn split(&self, f: usize) -> (Vec<&MeasuredImpact>, Vec<&MeasuredImpact>) {
         let n = self.all.len();
-        let train = (0..n).filter(|&i| self.fold_of[i] != f).map(|i| self.all[i]).collect();
-        let held = (0..n).filter(|&i| self.fold_of[i] == f).map(|i| self.all[i]).collect();
+        let train = (0..n).filter(|&i| self.fold_of[i] != f).map(|i| &self.all[i]).collect();
+        let held = (0..n).filter(|&i| self.fold_of[i] == f).map(|i| &self.all[i]).collect();
         (train, held)
     }
 
@@ -354,7 +355,8 @@ impl Scoring<'_> {
         } else {
             FitEffort { starts: 1, ..o.effort }
         };
-        let full = fit_joint(self.model, self.base, &self.all, names, prefix, effort, o.errors)?;
+        let all: Vec<&MeasuredImpact> = self.all.iter().collect();
+        let full = fit_joint(self.model, self.base, &all, names, prefix, effort, o.errors)?;
         *forward_runs += full.forward_runs;
         let k = full.values.len();
         let mut held_nll = 0.0;
@@ -461,7 +463,7 @@ pub fn diagnose(
 
     // 2. The recorded conditions' errors, propagated into the uncertainties.
     let conditions = if options.condition_errors {
-        condition_sensitivities(model, base, &recorded, &baseline_predictions, &mut forward_runs)
+        condition_sensitivities(model, base, &[], &recorded, &baseline_predictions, &mut forward_runs)
     } else {
         Vec::new()
     };
@@ -501,10 +503,10 @@ pub fn diagnose(
         heldout_nll: base_held_nll,
         heldout_rms: rms(&base_held),
     };
-    let scoring = Scoring {
+    let mut scoring = Scoring {
         model,
         base,
-        all: all.clone(),
+        all: effective.clone(),
         fold_of,
         options,
         n_obs,
@@ -517,6 +519,19 @@ pub fn diagnose(
     let mut current_fit: Option<CandidateFit> = None;
     let mut selection: Vec<SelectionStep> = Vec::new();
     while chosen_names.len() < options.max_causes.max(1) {
+        if let (Some(fit), true) = (current_fit.clone(), options.condition_errors) {
+            // The condition errors as the model with the causes so far sees them, and that
+            // model rescored under them (refitted from its optimum).
+            let centre = predict(model, base, &recorded, &fit.extensions);
+            forward_runs += n;
+            let terms = condition_sensitivities(model, base, &fit.extensions, &recorded, &centre, &mut forward_runs);
+            scoring.all = with_condition_errors(&recorded, &terms);
+            let names: Vec<&str> = chosen_names.iter().map(String::as_str).collect();
+            if let Some((s, f)) = scoring.score(&names, &fit.u, &current_score, &mut forward_runs) {
+                current_score = s.score;
+                current_fit = Some(f);
+            }
+        }
         let prefix = current_fit.as_ref().map(|f| f.u.clone()).unwrap_or_default();
         let mut step: Vec<(CandidateScore, CandidateFit)> = Vec::new();
         for name in options.candidates.iter().filter(|c| !chosen_names.contains(c)) {
@@ -632,7 +647,9 @@ pub fn diagnose(
             tie.join(" and ")
         );
     }
-    let outlier_list = likelihood::outliers(&all, &chosen_predictions, options.errors)
+    // Outliers under the uncertainties of the last step (those the chosen model was fitted with).
+    let last_step: Vec<&MeasuredImpact> = scoring.all.iter().collect();
+    let outlier_list = likelihood::outliers(&last_step, &chosen_predictions, options.errors)
         .into_iter()
         .map(|(k, r)| OutlierImpact {
             line: all[k].line,

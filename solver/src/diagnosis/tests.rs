@@ -172,7 +172,7 @@ fn condition_errors_propagate_sensitivities() {
     let impacts: Vec<&MeasuredImpact> = data.impacts.iter().collect();
     let centre = predict(&ClosedForm, &base, &impacts, &[]);
     let mut runs = 0;
-    let terms = condition_sensitivities(&ClosedForm, &base, &impacts, &centre, &mut runs);
+    let terms = condition_sensitivities(&ClosedForm, &base, &[], &impacts, &centre, &mut runs);
     assert_eq!(runs, 2 + 4, "sigma points: 2 for V0 alone, 4 with beta");
     let k = Observable::ALL
         .iter()
