@@ -139,7 +139,8 @@ pub fn with_condition_errors(impacts: &[&MeasuredImpact], terms: &[ConditionSens
             }
             let eps = m.outcome_sigma;
             let phi = 0.5 * t.outcome_flips;
-            e.outcome_sigma = (1.0 - (1.0 - eps) * (1.0 - phi) - 0.5 * eps * phi).clamp(eps, 0.999);
+            // 1 - (1 - eps)(1 - phi) - (eps / 2) phi, written so that phi = 0 gives eps exactly.
+            e.outcome_sigma = (eps + phi * (1.0 - 1.5 * eps)).clamp(eps, 0.999);
             e
         })
         .collect()

@@ -188,7 +188,7 @@ fn condition_errors_propagate_sensitivities() {
     assert!(terms[1].near_threshold(), "{:?}", terms[1]);
     let eff = with_condition_errors(&impacts, &terms);
     assert!((eff[0].get(Observable::ExitSpeed).unwrap().sigma - (0.25_f64 + 0.16).sqrt()).abs() < 1e-9);
-    assert_eq!(eff[0].outcome_sigma, 0.05);
+    assert!((eff[0].outcome_sigma - 0.05).abs() < 1e-15);
     assert!(eff[1].outcome_sigma > 0.1, "{}", eff[1].outcome_sigma);
 }
 
