@@ -518,6 +518,9 @@ pub fn diagnose(
     let mut current_score = baseline.clone();
     let mut current_fit: Option<CandidateFit> = None;
     let mut selection: Vec<SelectionStep> = Vec::new();
+    // Per number of causes, the chosen model's score (rescored under its own condition
+    // sensitivities when a further step ran).
+    let mut rescored: Vec<CandidateScore> = Vec::new();
     while chosen_names.len() < options.max_causes.max(1) {
         if let (Some(fit), true) = (current_fit.clone(), options.condition_errors) {
             // The condition errors as the model with the causes so far sees them, and that
@@ -528,8 +531,17 @@ pub fn diagnose(
             scoring.all = with_condition_errors(&recorded, &terms);
             let names: Vec<&str> = chosen_names.iter().map(String::as_str).collect();
             if let Some((s, f)) = scoring.score(&names, &fit.u, &current_score, &mut forward_runs) {
-                current_score = s.score;
+                current_score = s.score.clone();
                 current_fit = Some(f);
+                // The model with these causes is reported as scored under its own
+                // sensitivities.
+                if let Some(last) = rescored.last_mut() {
+                    *last = CandidateScore {
+                        delta_bic: last.delta_bic,
+                        explains: last.explains,
+                        ..s
+                    };
+                }
             }
         }
         let prefix = current_fit.as_ref().map(|f| f.u.clone()).unwrap_or_default();
@@ -564,6 +576,7 @@ pub fn diagnose(
             tie,
         });
         let Some((score, fit)) = added else { break };
+        rescored.push(score.clone());
         chosen_names.push(score.name.clone());
         current_score = score.score.clone();
         current_fit = Some(fit);
@@ -594,15 +607,7 @@ pub fn diagnose(
         }
         f
     };
-    let chosen_score = if kept == 0 {
-        None
-    } else {
-        selection[kept - 1]
-            .candidates
-            .iter()
-            .find(|c| Some(&c.name) == selection[kept - 1].added.as_ref())
-            .cloned()
-    };
+    let chosen_score = if kept == 0 { None } else { rescored.get(kept - 1).cloned() };
     let candidates = selection.first().map(|s| s.candidates.clone()).unwrap_or_default();
     let chosen_predictions = match &chosen_fit {
         Some(f) => {
