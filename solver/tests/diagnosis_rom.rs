@@ -243,7 +243,7 @@ fn hidden_effects_subset() {
 /// 6 draws per cause spread over its range (30), 6 null draws, 10 pairs: the right cause in
 /// at least 95 % of the single draws, none in the null draws, both of a pair in at least 80 %.
 #[test]
-#[ignore = "about 15 minutes on 2 cores; run with --ignored --nocapture"]
+#[ignore = "about an hour on 2 cores; run with --ignored --nocapture"]
 fn hidden_effects_full() {
     const PER_CAUSE: usize = 6;
     let mut tally = Tally::default();
