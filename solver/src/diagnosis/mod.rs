@@ -607,7 +607,11 @@ pub fn diagnose(
         }
         f
     };
-    let chosen_score = if kept == 0 { None } else { rescored.get(kept - 1).cloned() };
+    let chosen_score = if kept == 0 {
+        None
+    } else {
+        rescored.get(kept - 1).cloned()
+    };
     let candidates = selection.first().map(|s| s.candidates.clone()).unwrap_or_default();
     let chosen_predictions = match &chosen_fit {
         Some(f) => {

@@ -141,12 +141,15 @@ pub fn simulation(s: &SlamSetup) -> Result<CelSimulation, RunError> {
     }
     let per_edge = setup::points_per_edge(&body, 2, h);
     let coupling = Coupling::new(&body, per_edge, params);
-    Ok(CelSimulation::new(CelModel {
-        body,
-        water,
-        coupling,
-        cut: None,
-    }, r))
+    Ok(CelSimulation::new(
+        CelModel {
+            body,
+            water,
+            coupling,
+            cut: None,
+        },
+        r,
+    ))
 }
 
 /// Runs one entry to [`SlamSetup::max_depth`]; `observe` sees the simulation and the depth
