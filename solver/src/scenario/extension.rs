@@ -7,7 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::check_range;
-use super::{Friction, LawSpec, Scenario, ScenarioError};
+use super::{CouplingKind, Friction, LawSpec, Scenario, ScenarioError};
 use crate::material::PronyTerm;
 
 /// One extension with its parameters.
@@ -51,6 +51,9 @@ pub enum Extension {
         /// Cell size (m).
         mesh_size: f64,
     },
+    /// The cut-cell coupling in place of the penalty coupling (frictionless); the CEL run
+    /// only.
+    CutCellCoupling,
 }
 
 /// A malformed `NAME:param=value,...` string.
@@ -65,13 +68,14 @@ pub struct ExtensionParseError {
 
 impl Extension {
     /// All extension names, in a fixed order.
-    pub const NAMES: [&'static str; 6] = [
+    pub const NAMES: [&'static str; 7] = [
         "fast_relaxation",
         "strain_stiffening",
         "interface_friction",
         "compressibility",
         "impact_speed_bias",
         "fluid_resolution",
+        "cut_cell_coupling",
     ];
 
     /// The extension's name.
@@ -83,6 +87,7 @@ impl Extension {
             Self::Compressibility { .. } => "compressibility",
             Self::ImpactSpeedBias { .. } => "impact_speed_bias",
             Self::FluidResolution { .. } => "fluid_resolution",
+            Self::CutCellCoupling => "cut_cell_coupling",
         }
     }
 
@@ -95,6 +100,7 @@ impl Extension {
             Self::Compressibility { poisson_ratio } => vec![("poisson_ratio", poisson_ratio)],
             Self::ImpactSpeedBias { scale } => vec![("scale", scale)],
             Self::FluidResolution { mesh_size } => vec![("mesh_size", mesh_size)],
+            Self::CutCellCoupling => Vec::new(),
         }
     }
 
@@ -109,6 +115,7 @@ impl Extension {
             "compressibility" => Self::Compressibility { poisson_ratio: v(0)? },
             "impact_speed_bias" => Self::ImpactSpeedBias { scale: v(0)? },
             "fluid_resolution" => Self::FluidResolution { mesh_size: v(0)? },
+            "cut_cell_coupling" => Self::CutCellCoupling,
             _ => return None,
         })
     }
@@ -169,6 +176,7 @@ impl Extension {
             }
             Self::ImpactSpeedBias { scale } => check_range(&format!("{n}.scale"), scale, 0.8, 1.2),
             Self::FluidResolution { mesh_size } => check_range(&format!("{n}.mesh_size"), mesh_size, 5e-4, 0.05),
+            Self::CutCellCoupling => Ok(()),
         }
     }
 
@@ -188,6 +196,7 @@ impl Extension {
             Self::Compressibility { poisson_ratio } => s.sphere.poisson_ratio = poisson_ratio,
             Self::ImpactSpeedBias { scale } => s.impact.v0 /= scale,
             Self::FluidResolution { mesh_size } => s.tank.mesh_size = mesh_size,
+            Self::CutCellCoupling => s.coupling.kind = CouplingKind::CutCell,
         }
     }
 }
