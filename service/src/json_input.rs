@@ -9,9 +9,93 @@ use serde_json::{Map, Value};
 
 use crate::model::FieldError;
 
-/// Parses JSON text. Errors name the field at the failure (`""` for the top level).
+/// The start of the message of a number that is not finite.
+pub const NON_FINITE: &str = "not a finite number";
+
+/// Whether a parse error is a non-finite number (a bad value, not malformed text).
+pub fn is_non_finite(e: &FieldError) -> bool {
+    e.message.starts_with(NON_FINITE)
+}
+
+/// A JSON value read with every object's keys checked for duplicates (serde_json's own
+/// `Value` keeps the last of two equal keys silently).
+struct Strict(Value);
+
+impl<'de> serde::Deserialize<'de> for Strict {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Strict, D::Error> {
+        d.deserialize_any(StrictVisitor).map(Strict)
+    }
+}
+
+struct StrictVisitor;
+
+impl<'de> serde::de::Visitor<'de> for StrictVisitor {
+    type Value = Value;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a JSON value")
+    }
+    fn visit_bool<E>(self, v: bool) -> Result<Value, E> {
+        Ok(Value::Bool(v))
+    }
+    fn visit_i64<E>(self, v: i64) -> Result<Value, E> {
+        Ok(Value::from(v))
+    }
+    fn visit_u64<E>(self, v: u64) -> Result<Value, E> {
+        Ok(Value::from(v))
+    }
+    fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Value, E> {
+        serde_json::Number::from_f64(v)
+            .map(Value::Number)
+            .ok_or_else(|| E::custom(NON_FINITE))
+    }
+    fn visit_str<E>(self, v: &str) -> Result<Value, E> {
+        Ok(Value::String(v.to_owned()))
+    }
+    fn visit_string<E>(self, v: String) -> Result<Value, E> {
+        Ok(Value::String(v))
+    }
+    fn visit_unit<E>(self) -> Result<Value, E> {
+        Ok(Value::Null)
+    }
+    fn visit_none<E>(self) -> Result<Value, E> {
+        Ok(Value::Null)
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Value, A::Error> {
+        let mut out = Vec::new();
+        while let Some(Strict(v)) = seq.next_element()? {
+            out.push(v);
+        }
+        Ok(Value::Array(out))
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Value, A::Error> {
+        let mut out = Map::new();
+        while let Some(k) = map.next_key::<String>()? {
+            if out.contains_key(&k) {
+                return Err(serde::de::Error::custom(format!("duplicate key {k:?}")));
+            }
+            let Strict(v) = map.next_value()?;
+            out.insert(k, v);
+        }
+        Ok(Value::Object(out))
+    }
+}
+
+/// Parses JSON text. Errors name the field at the failure (`""` for the top level); a key
+/// given twice in one object is an error naming it.
 pub fn parse_json(text: &str) -> Result<Value, FieldError> {
-    serde_json::from_str::<Value>(text).map_err(|e| {
+    serde_json::from_str::<Strict>(text).map(|s| s.0).map_err(|e| {
+        if let Some(dup) = e.to_string().strip_prefix("duplicate key ") {
+            let key = dup.split(" at line").next().unwrap_or(dup).to_owned();
+            let offset = offset_of(text, e.line(), e.column());
+            let mut path = json_path_at(text, offset.saturating_sub(1));
+            let name: String = serde_json::from_str(&key).unwrap_or_else(|_| key.clone());
+            // The scan stops inside the second occurrence's value or at the key itself.
+            if !(path == name || path.ends_with(&format!(".{name}"))) {
+                path = if path.is_empty() { name.clone() } else { format!("{path}.{name}") };
+            }
+            return FieldError::new(path, format!("duplicate key {key}: each key may appear once"));
+        }
         let offset = offset_of(text, e.line(), e.column());
         // `offset` is one past the offending character; scan the text before it.
         let path = json_path_at(text, offset.saturating_sub(1));
@@ -20,8 +104,8 @@ pub fn parse_json(text: &str) -> Result<Value, FieldError> {
         let non_finite = ["NaN", "nan", "Infinity", "-Infinity", "inf", "-inf", "+inf"]
             .iter()
             .any(|w| rest.starts_with(w));
-        let message = if non_finite || e.to_string().contains("number out of range") {
-            "not a finite number (NaN, infinities and numbers beyond 1.8e308 are rejected)".to_owned()
+        let message = if non_finite || e.to_string().contains("number out of range") || e.to_string().starts_with(NON_FINITE) {
+            format!("{NON_FINITE} (NaN, infinities and numbers beyond 1.8e308 are rejected)")
         } else {
             format!("malformed JSON: {e}")
         };
@@ -43,7 +127,7 @@ fn toml_to_json(v: toml::Value, path: &str) -> Result<Value, FieldError> {
         toml::Value::Float(f) => match serde_json::Number::from_f64(f) {
             Some(n) => Value::Number(n),
             None => {
-                return Err(FieldError::new(path, "not a finite number (nan and inf are rejected)"));
+                return Err(FieldError::new(path, format!("{NON_FINITE} (nan and inf are rejected)")));
             }
         },
         toml::Value::Boolean(b) => Value::Bool(b),
@@ -163,6 +247,18 @@ mod tests {
         assert!(e.message.contains("finite"), "{}", e.message);
         let e = parse_json("{\"name\": \"x\", \"scenario\": {\"model\": }}").unwrap_err();
         assert_eq!(e.field, "scenario.model");
+    }
+
+    #[test]
+    fn duplicate_keys_are_named() {
+        let e = parse_json(r#"{"name": "a", "grid": {"v0": [1], "beta": [2]}, "name": "b"}"#).unwrap_err();
+        assert_eq!(e.field, "name", "{e}");
+        assert!(e.message.contains("duplicate key"), "{e}");
+        let e = parse_json(r#"{"name": "a", "grid": {"v0": [1], "v0": [2]}}"#).unwrap_err();
+        assert_eq!(e.field, "grid.v0", "{e}");
+        assert!(!is_non_finite(&e));
+        assert!(is_non_finite(&parse_json(r#"{"v": NaN}"#).unwrap_err()));
+        assert_eq!(parse_json(r#"{"a": [1, 2.5, "x", null, true]}"#).unwrap()["a"][1], 2.5);
     }
 
     #[test]

@@ -8,6 +8,7 @@
 //! The physics is reached through the [`model::CaseRunner`] trait; [`synthetic`] is the
 //! closed-form test model, [`solver_model`] the solver's models.
 
+pub mod admission;
 pub mod api;
 pub mod json_input;
 pub mod lease;

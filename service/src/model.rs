@@ -10,6 +10,7 @@ use std::collections::BTreeMap;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use ricochet_solver::cost::CostLimits;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 use utoipa::ToSchema;
@@ -215,6 +216,13 @@ impl CancelFlag {
 pub trait CaseRunner: Send + Sync {
     /// Runs the case to its metrics.
     fn run(&self, case: &ResolvedCase, cancel: &CancelFlag) -> Result<CaseOutput, RunError>;
+
+    /// Checks the case's estimated cost against `limits` before it is queued or run (see
+    /// [`crate::admission`]); the error names the field (relative to the case:
+    /// `scenario.tank.mesh_size`). A model without a cost estimate accepts every case.
+    fn check_cost(&self, _case: &ResolvedCase, _limits: &CostLimits) -> Result<(), FieldError> {
+        Ok(())
+    }
 }
 
 /// A validation failure naming the field (a dotted path such as `scenario.mesh_size` or
@@ -354,6 +362,13 @@ impl CaseRunner for ModelRegistry {
                 case.model(),
                 self.names().join(", ")
             ))),
+        }
+    }
+
+    fn check_cost(&self, case: &ResolvedCase, limits: &CostLimits) -> Result<(), FieldError> {
+        match self.get(case.model()) {
+            Some(model) => model.check_cost(case, limits),
+            None => Ok(()),
         }
     }
 }

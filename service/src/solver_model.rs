@@ -5,9 +5,12 @@
 //! writes its speed, angle and stiffness into `impact.v0`, `impact.beta` and
 //! `sphere.shear_modulus` / `sphere.rigid`, and the whole scenario is then validated by the
 //! solver: what is stored, hashed and run is exactly the scenario the solver sees.
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-use ricochet_solver::run::{RunControl, RunError as SolverRunError, run};
+use ricochet_solver::cost::CostLimits;
+use ricochet_solver::run::{Progress, RunControl, RunError as SolverRunError, run};
 use ricochet_solver::scenario::{ModelKind, SOLVER_VERSION, Scenario, ScenarioError, merge_json};
 use serde_json::{Map, Value, json};
 
@@ -38,14 +41,16 @@ impl SolverModel {
 
 /// Registers `rom` and `cel`.
 pub fn register(registry: &mut ModelRegistry) {
-    registry.register(std::sync::Arc::new(SolverModel::new(ModelKind::Rom)));
-    registry.register(std::sync::Arc::new(SolverModel::new(ModelKind::Cel)));
+    registry.register(Arc::new(SolverModel::new(ModelKind::Rom)));
+    registry.register(Arc::new(SolverModel::new(ModelKind::Cel)));
 }
 
 /// The solver's error as a field error (field relative to the scenario).
 fn field_error(e: &ScenarioError) -> FieldError {
     match e {
-        ScenarioError::Invalid { field, value, reason } => FieldError::new(field.clone(), format!("{value}: {reason}")),
+        ScenarioError::Invalid { field, value, reason } => {
+            FieldError::new(field.clone(), format!("{}: {reason}", crate::sweep::readable(*value)))
+        }
         ScenarioError::Parse(msg) => {
             // serde and the override merge name the field in backticks: "unknown field `x.y`".
             let field = msg
@@ -62,15 +67,71 @@ fn scenario_of(case: &ResolvedCase) -> Result<Scenario, ScenarioError> {
     Scenario::from_overrides(&Value::Object(case.scenario.clone()))
 }
 
+/// Most samples of a stored time series: a longer series is thinned to every k-th sample
+/// (the first and last kept), `time_series.thinned` recording k. Admission refuses cases
+/// whose estimate exceeds the limit; this bounds what the ROM's events can add.
+pub const MAX_STORED_SAMPLES: usize = 50_000;
+
+/// A run stops once it has taken this many times its estimated steps (plus
+/// [`STEP_BUDGET_SLACK`]): a case that would grow without bound ends with that reason.
+pub const STEP_BUDGET_FACTOR: u64 = 2;
+/// Steps added to the budget, for short runs whose estimate is a few hundred steps.
+pub const STEP_BUDGET_SLACK: u64 = 10_000;
+
+/// Thins every column of a serialised series to at most `max` samples (the first and the
+/// last kept); returns the stride, or `None` when the series was short enough.
+pub fn thin_series(series: &mut Value, max: usize) -> Option<usize> {
+    let cols = series.as_object_mut()?;
+    let n = cols.values().filter_map(Value::as_array).map(Vec::len).max()?;
+    if n <= max || max < 2 {
+        return None;
+    }
+    let stride = (n - 1).div_ceil(max - 1);
+    for col in cols.values_mut() {
+        if let Value::Array(a) = col {
+            let len = a.len();
+            let kept: Vec<Value> = std::mem::take(a)
+                .into_iter()
+                .enumerate()
+                .filter(|(i, _)| i % stride == 0 || *i + 1 == len)
+                .map(|(_, v)| v)
+                .collect();
+            *a = kept;
+        }
+    }
+    Some(stride)
+}
+
 impl CaseRunner for SolverModel {
     fn run(&self, case: &ResolvedCase, cancel: &CancelFlag) -> Result<CaseOutput, RunError> {
         let start = Instant::now();
         let scenario = scenario_of(case).map_err(|e| RunError::permanent(format!("scenario: {e}")))?;
+        let estimate = ricochet_solver::cost::estimate(&scenario);
+        let budget = estimate
+            .steps
+            .saturating_mul(STEP_BUDGET_FACTOR)
+            .saturating_add(STEP_BUDGET_SLACK);
+        let stopped_at = Arc::new(AtomicU64::new(0));
+        let progress: Arc<dyn Fn(Progress) + Send + Sync> = {
+            let stopped_at = stopped_at.clone();
+            let flag = cancel.as_atomic().clone();
+            Arc::new(move |p: Progress| {
+                if p.steps > budget && stopped_at.load(Ordering::Relaxed) == 0 {
+                    stopped_at.store(p.steps, Ordering::Relaxed);
+                    flag.store(true, Ordering::Release);
+                }
+            })
+        };
         let control = RunControl {
             cancel: cancel.as_atomic().clone(),
-            progress: None,
+            progress: Some(progress),
         };
         let report = run(&scenario, &control).map_err(|e| match e {
+            SolverRunError::Cancelled { time } if stopped_at.load(Ordering::Relaxed) > 0 => RunError::permanent(format!(
+                "stopped at t = {time:.4e} s after {} steps: the limit is {STEP_BUDGET_FACTOR} x the estimated {} steps + {STEP_BUDGET_SLACK}",
+                stopped_at.load(Ordering::Relaxed),
+                estimate.steps
+            )),
             SolverRunError::Cancelled { .. } => RunError::Cancelled,
             other => RunError::permanent(other.to_string()),
         })?;
@@ -85,12 +146,16 @@ impl CaseRunner for SolverModel {
             exit_angle: Some(s.exit_angle),
             max_aspect_ratio: Some(s.max_aspect_ratio),
         };
+        let mut series = serde_json::to_value(&report.series)
+            .map_err(|e| RunError::permanent(format!("the time series does not serialise: {e}")))?;
+        let thinned = thin_series(&mut series, MAX_STORED_SAMPLES);
         let time_series = json!({
             "summary": report.summary,
             "stop_reason": report.stop_reason,
             "steps": report.steps,
             "sound_speed": report.sound_speed,
-            "series": report.series,
+            "thinned": thinned,
+            "series": series,
         });
         Ok(CaseOutput {
             metrics,
@@ -98,6 +163,11 @@ impl CaseRunner for SolverModel {
             wall_time: start.elapsed().as_secs_f64(),
             solver_version: report.solver_version,
         })
+    }
+
+    fn check_cost(&self, case: &ResolvedCase, limits: &CostLimits) -> Result<(), FieldError> {
+        let scenario = scenario_of(case).map_err(|e| field_error(&e).under("scenario"))?;
+        crate::admission::check(&scenario, limits).map(|_| ())
     }
 }
 

@@ -9,9 +9,9 @@
 //! [scenario]                    # overrides of the default scenario; `model` among them
 //! model = "rom"                 # "cel" (default), "rom" or "synthetic" (test model)
 //! [grid]                        # optional full grid v0 x beta x stiffness
-//! v0 = [10.0, 20.0]             # m/s, 0 < v0 <= 100
-//! beta = [20.0, 30.0]           # degrees below horizontal, 0 < beta <= 90
-//! shear_modulus = [89170.0]     # Pa (long-term), 0 < G <= 1e12; and/or
+//! v0 = [10.0, 20.0]             # m/s, 0.1 <= v0 <= 100
+//! beta = [20.0, 30.0]           # degrees below horizontal, 0.1 <= beta <= 90
+//! shear_modulus = [89170.0]     # Pa (long-term), 100 <= G <= 1e10; and/or
 //! rigid = true                  # the rigid-sphere limit as one more stiffness
 //! [[cases]]                     # optional explicit cases
 //! v0 = 16.83
@@ -24,6 +24,7 @@
 //! with the same hash are the same computation, and a completed one is reused.
 use std::collections::HashSet;
 
+use ricochet_solver::cost::CostLimits;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 use sha2::{Digest, Sha256};
@@ -31,10 +32,23 @@ use utoipa::ToSchema;
 
 use crate::model::{FieldError, ModelRegistry, ResolvedCase, json_kind, stiffness_label};
 
-/// Impact speed bounds, m/s: 0 < v0 <= this.
+/// Impact speed bounds, m/s: MIN_V0 <= v0 <= MAX_V0 (below 0.1 m/s a sphere lands rather
+/// than strikes).
+pub const MIN_V0: f64 = 0.1;
+/// Largest accepted impact speed, m/s.
 pub const MAX_V0: f64 = 100.0;
-/// Largest accepted long-term shear modulus, Pa.
-pub const MAX_SHEAR_MODULUS: f64 = 1e12;
+/// Smallest accepted impact angle below the horizontal, degrees.
+pub const MIN_BETA: f64 = 0.1;
+/// Largest accepted impact angle, degrees.
+pub const MAX_BETA: f64 = 90.0;
+/// Smallest accepted long-term shear modulus, Pa: the solver's own range
+/// ([`ricochet_solver::scenario::Scenario::validate`], `sphere.shear_modulus`), so what a
+/// sweep accepts every model runs.
+pub const MIN_SHEAR_MODULUS: f64 = 100.0;
+/// Largest accepted long-term shear modulus, Pa (the solver's range).
+pub const MAX_SHEAR_MODULUS: f64 = 1e10;
+/// Longest accepted sweep name, characters.
+pub const MAX_NAME: usize = 200;
 /// Longest accepted list in a grid.
 pub const MAX_LIST: usize = 1000;
 
@@ -45,6 +59,8 @@ pub struct Limits {
     pub max_cases: usize,
     /// Default `max_attempts` of a sweep that names none.
     pub default_max_attempts: u32,
+    /// Limits on each case's estimated cost ([`crate::admission`]).
+    pub cost: CostLimits,
 }
 
 impl Default for Limits {
@@ -52,6 +68,7 @@ impl Default for Limits {
         Limits {
             max_cases: 10_000,
             default_max_attempts: 3,
+            cost: CostLimits::default(),
         }
     }
 }
@@ -130,6 +147,9 @@ pub struct ValidatedSweep {
     pub max_attempts: u32,
     /// The cases.
     pub cases: Vec<PlannedCase>,
+    /// The client's `Idempotency-Key`: a second submission with the same key finds this
+    /// sweep instead of creating another.
+    pub idempotency_key: Option<String>,
 }
 
 /// Parses and validates a sweep from JSON text.
@@ -192,6 +212,7 @@ pub fn validate(value: &Value, models: &ModelRegistry, limits: &Limits) -> Resul
                 shear_modulus,
                 rigid,
             })
+            .and_then(|case| model.check_cost(&case, &limits.cost).map(|()| case))
             .map_err(|e| {
                 let at = format!(
                     "v0 = {v0} m/s, beta = {beta} deg, stiffness {}",
@@ -228,6 +249,7 @@ pub fn validate(value: &Value, models: &ModelRegistry, limits: &Limits) -> Resul
         spec,
         max_attempts,
         cases,
+        idempotency_key: None,
     })
 }
 
@@ -333,21 +355,39 @@ fn number(v: &Value, field: &str) -> Result<f64, FieldError> {
     }
 }
 
-fn in_range(x: f64, field: &str, lo_excl: f64, hi: f64, what: &str) -> Result<f64, FieldError> {
-    if x > lo_excl && x <= hi {
+/// A number as people read it: plain between 1e-3 and 1e6, else in exponent form
+/// (`1e308`, not 309 digits).
+pub fn readable(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || (1e-3..1e6).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+fn in_range(x: f64, field: &str, lo: f64, hi: f64, what: &str) -> Result<f64, FieldError> {
+    if x >= lo && x <= hi {
         Ok(x)
     } else {
-        Err(FieldError::new(field, format!("{x} is out of range: {what}")))
+        Err(FieldError::new(field, format!("{} is out of range: {what}", readable(x))))
     }
+}
+
+/// Whether a character may appear in a name: printable, not a control, and not one of the
+/// bidirectional formatting characters that reorder how text around them is shown.
+pub fn printable_name_char(c: char) -> bool {
+    !c.is_control()
+        && !matches!(c, '\u{061C}' | '\u{200B}'..='\u{200F}' | '\u{202A}'..='\u{202E}' | '\u{2060}'..='\u{206F}' | '\u{FEFF}')
 }
 
 fn v0_value(v: &Value, field: &str) -> Result<f64, FieldError> {
     in_range(
         number(v, field)?,
         field,
-        0.0,
+        MIN_V0,
         MAX_V0,
-        "the impact speed must satisfy 0 < v0 <= 100 m/s",
+        "the impact speed must satisfy 0.1 <= v0 <= 100 m/s",
     )
 }
 
@@ -355,9 +395,9 @@ fn beta_value(v: &Value, field: &str) -> Result<f64, FieldError> {
     in_range(
         number(v, field)?,
         field,
-        0.0,
-        90.0,
-        "the angle below horizontal must satisfy 0 < beta <= 90 degrees",
+        MIN_BETA,
+        MAX_BETA,
+        "the angle below horizontal must satisfy 0.1 <= beta <= 90 degrees",
     )
 }
 
@@ -365,9 +405,9 @@ fn shear_value(v: &Value, field: &str) -> Result<f64, FieldError> {
     in_range(
         number(v, field)?,
         field,
-        0.0,
+        MIN_SHEAR_MODULUS,
         MAX_SHEAR_MODULUS,
-        "the long-term shear modulus must satisfy 0 < G <= 1e12 Pa (use rigid = true for the rigid limit)",
+        "the long-term shear modulus must satisfy 100 <= G <= 1e10 Pa (use rigid = true for the rigid limit)",
     )
 }
 
@@ -430,8 +470,11 @@ pub fn parse_spec(value: &Value) -> Result<SweepSpec, FieldError> {
             ));
         }
     };
-    if name.is_empty() || name.chars().count() > 200 || name.chars().any(char::is_control) {
-        return Err(FieldError::new("name", "must be 1 to 200 printable characters"));
+    if name.is_empty() || name.chars().count() > MAX_NAME || !name.chars().all(printable_name_char) {
+        return Err(FieldError::new(
+            "name",
+            "must be 1 to 200 printable characters (no control or bidirectional formatting characters)",
+        ));
     }
     let scenario = match top.get("scenario") {
         None => Map::new(),
@@ -630,13 +673,13 @@ mod tests {
             let e = from_json(text, &m, &l).unwrap_err();
             assert_eq!(e.field, field, "{text}: {e}");
         }
-        let big = r#"{"name": "x", "scenario": {"model": "synthetic"}, "grid": {"v0": [1,2,3,4,5,6,7,8,9,10], "beta": [1,2,3,4,5,6,7,8,9,10], "shear_modulus": [1,2,3,4,5,6,7,8,9,10,11]}}"#;
+        let big = r#"{"name": "x", "scenario": {"model": "synthetic"}, "grid": {"v0": [1,2,3,4,5,6,7,8,9,10], "beta": [1,2,3,4,5,6,7,8,9,10], "shear_modulus": [101,102,103,104,105,106,107,108,109,110,111]}}"#;
         let e = from_json(
             big,
             &m,
             &Limits {
                 max_cases: 1000,
-                default_max_attempts: 3,
+                ..Limits::default()
             },
         )
         .unwrap_err();

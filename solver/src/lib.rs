@@ -8,6 +8,7 @@
 
 pub mod calibration;
 pub mod cel;
+pub mod cost;
 pub mod coupling;
 pub mod diagnosis;
 pub mod fem;

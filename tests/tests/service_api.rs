@@ -236,8 +236,8 @@ async fn bad_submissions_get_4xx_naming_the_field_and_leave_the_queue_unchanged(
     let oversized = format!(r#"{ok_head}"grid": {{"v0": [{}], "beta": [20]}}}}"#, big_list.join(","));
     let cases: Vec<(String, &str, u16, &str)> = vec![
         (r#"{"name": "x", "grid": {"v0": [10"#.into(), "application/json", 400, "grid.v0[0]"),
-        (format!(r#"{ok_head}"grid": {{"v0": [10, NaN], "beta": [20]}}}}"#), "application/json", 400, "grid.v0[1]"),
-        (format!(r#"{ok_head}"cases": [{{"v0": 1e999, "beta": 20}}]}}"#), "application/json", 400, "cases[0].v0"),
+        (format!(r#"{ok_head}"grid": {{"v0": [10, NaN], "beta": [20]}}}}"#), "application/json", 422, "grid.v0[1]"),
+        (format!(r#"{ok_head}"cases": [{{"v0": 1e999, "beta": 20}}]}}"#), "application/json", 422, "cases[0].v0"),
         (format!(r#"{ok_head}"grid": {{"v0": [10], "beta": [120]}}}}"#), "application/json", 422, "grid.beta[0]"),
         (format!(r#"{ok_head}"grid": {{"v0": [-5], "beta": [20]}}}}"#), "application/json", 422, "grid.v0[0]"),
         (format!(r#"{ok_head}"grid": {{"v0": [10], "beta": [20], "shear_modulus": [0]}}}}"#), "application/json", 422, "grid.shear_modulus[0]"),
@@ -250,7 +250,7 @@ async fn bad_submissions_get_4xx_naming_the_field_and_leave_the_queue_unchanged(
             (1..=100).map(|i| i.to_string()).collect::<Vec<_>>().join(","),
             (1..=90).map(|i| i.to_string()).collect::<Vec<_>>().join(",")), "application/json", 422, "grid"),
         (oversized, "application/json", 413, "body"),
-        ("name = 'x'\n[scenario]\nmodel = 'synthetic'\n[grid]\nv0 = [10.0, nan]\nbeta = [20.0]\n".into(), "application/toml", 400, "grid.v0[1]"),
+        ("name = 'x'\n[scenario]\nmodel = 'synthetic'\n[grid]\nv0 = [10.0, nan]\nbeta = [20.0]\n".into(), "application/toml", 422, "grid.v0[1]"),
         (r#"{"name": "x"}"#.into(), "text/plain", 415, "content-type"),
         ("[1, 2]".into(), "application/json", 422, ""),
     ];

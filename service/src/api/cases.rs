@@ -47,8 +47,22 @@ fn opt(v: Option<f64>) -> String {
 
 /// The cases as CSV text.
 pub fn to_csv(cases: &[CaseRow]) -> String {
+    let mut out = csv_rows(&[], true);
+    for chunk in cases.chunks(CSV_CHUNK) {
+        out.push_str(&csv_rows(chunk, false));
+    }
+    out
+}
+
+/// Rows per chunk of a streamed CSV answer.
+pub const CSV_CHUNK: usize = 256;
+
+/// CSV text of `cases`, with the header line first when `header`.
+fn csv_rows(cases: &[CaseRow], header: bool) -> String {
     let mut w = csv::Writer::from_writer(Vec::new());
-    let _ = w.write_record(CSV_HEADER);
+    if header {
+        let _ = w.write_record(CSV_HEADER);
+    }
     for c in cases {
         let m = c.metrics.as_ref();
         let _ = w.write_record([
@@ -75,10 +89,20 @@ pub fn to_csv(cases: &[CaseRow]) -> String {
     String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
 }
 
-/// A sweep's cases with their metrics, as JSON or (`?format=csv`) CSV.
+/// Largest page of `?limit=`.
+pub const MAX_PAGE: usize = 10_000;
+
+/// A sweep's cases with their metrics, as JSON or (`?format=csv`) CSV; `?after=ID` starts
+/// after the case with that id and `?limit=N` (1..=10000) bounds the page (cases in id
+/// order, which is the sweep's order).
 #[utoipa::path(
     get, path = "/api/sweeps/{id}/cases", tag = "cases",
-    params(("id" = i64, Path, description = "Sweep id"), ("format" = Option<String>, Query, description = "json (default) or csv")),
+    params(
+        ("id" = i64, Path, description = "Sweep id"),
+        ("format" = Option<String>, Query, description = "json (default) or csv"),
+        ("after" = Option<i64>, Query, description = "Only cases with a larger id"),
+        ("limit" = Option<usize>, Query, minimum = 1, maximum = 10000, description = "At most this many cases"),
+    ),
     responses(
         (status = 200, body = [CaseRow], description = "JSON, or text/csv with ?format=csv"),
         (status = 400, body = super::error::ErrorBody), (status = 404, body = super::error::ErrorBody)
@@ -89,8 +113,26 @@ pub async fn list_cases<S: Store>(
     id: Result<Path<String>, PathRejection>,
     q: Result<Query<HashMap<String, String>>, QueryRejection>,
 ) -> Result<Response, ApiError> {
-    let q = query(q, &["format"])?;
+    let q = query(q, &["format", "after", "limit"])?;
     let id = path_id(id)?;
+    let after = match q.get("after") {
+        None => None,
+        Some(a) => Some(a.parse::<i64>().map_err(|_| {
+            ApiError::bad_request(FieldError::new("after", format!("{a:?} is not an integer case id")))
+        })?),
+    };
+    let limit = match q.get("limit") {
+        None => None,
+        Some(l) => match l.parse::<usize>() {
+            Ok(n) if (1..=MAX_PAGE).contains(&n) => Some(n),
+            _ => {
+                return Err(ApiError::bad_request(FieldError::new(
+                    "limit",
+                    format!("{l:?}: expected an integer 1..={MAX_PAGE}"),
+                )));
+            }
+        },
+    };
     let csv = match q.get("format").map(String::as_str) {
         None | Some("json") => false,
         Some("csv") => true,
@@ -101,16 +143,22 @@ pub async fn list_cases<S: Store>(
             )));
         }
     };
-    let cases = st.store.cases(id).await?;
+    let all = st.cache.cases(&st.store, id, super::read_cache::Use::Rows).await?;
+    let start = after.map_or(0, |a| all.partition_point(|c| c.id <= a));
+    let end = limit.map_or(all.len(), |n| (start + n).min(all.len()));
     if csv {
+        // Streamed in chunks of rows: the text of a large sweep is never held whole.
+        let chunks = (start..end).step_by(CSV_CHUNK).map(move |i| (i, (i + CSV_CHUNK).min(end)));
+        let header = std::iter::once(Ok::<_, std::convert::Infallible>(csv_rows(&[], true)));
+        let body = header.chain(chunks.map(move |(a, b)| Ok(csv_rows(&all[a..b], false))));
         Ok((
             StatusCode::OK,
             [(header::CONTENT_TYPE, "text/csv; charset=utf-8")],
-            to_csv(&cases),
+            axum::body::Body::from_stream(futures_util::stream::iter(body)),
         )
             .into_response())
     } else {
-        Ok(Json(cases).into_response())
+        Ok(Json(&all[start..end]).into_response())
     }
 }
 

@@ -78,6 +78,9 @@ impl From<StoreError> for ApiError {
         match e {
             StoreError::NotFound { .. } => ApiError::not_found(e.to_string()),
             StoreError::LeaseLost { .. } => ApiError::new(StatusCode::CONFLICT, None, e.to_string()),
+            StoreError::KeyReused { .. } => {
+                ApiError::new(StatusCode::UNPROCESSABLE_ENTITY, Some("idempotency-key"), e.to_string())
+            }
             other => {
                 tracing::error!("store error: {other}");
                 ApiError::new(

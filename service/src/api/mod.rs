@@ -5,7 +5,7 @@
 //! | `POST /api/sweeps` | submit a sweep (JSON, or TOML with `Content-Type: application/toml`) |
 //! | `GET /api/sweeps` | every sweep with its progress |
 //! | `GET /api/sweeps/{id}` | counts by state, progress, timings |
-//! | `GET /api/sweeps/{id}/cases` | the cases and their metrics (`?format=csv` for CSV) |
+//! | `GET /api/sweeps/{id}/cases` | the cases and their metrics (`?format=csv` for CSV, `?after=ID&limit=N` for a page) |
 //! | `POST /api/sweeps/{id}/cancel` | cancel queued cases, stop running ones |
 //! | `POST /api/sweeps/{id}/retry` | queue discarded and cancelled cases again |
 //! | `GET /api/sweeps/{id}/phase-map` | `?metric=&shear_modulus=&format=json|svg` |
@@ -33,6 +33,8 @@ pub mod error;
 pub mod openapi;
 pub mod pages;
 pub mod phase_map;
+pub mod read_cache;
+pub mod security;
 pub mod sweeps;
 pub mod workers;
 
@@ -54,6 +56,10 @@ pub struct AppState<S: Store> {
     pub body_limit: usize,
     /// Wakes the in-process workers after a submission or retry.
     pub wake: Option<Arc<Notify>>,
+    /// Token and Host allow-list ([`security`]).
+    pub security: Arc<security::Security>,
+    /// Case rows of recently read sweeps ([`read_cache`]).
+    pub cache: read_cache::ReadCache,
 }
 
 impl<S: Store> AppState<S> {
@@ -65,6 +71,8 @@ impl<S: Store> AppState<S> {
             limits: Limits::default(),
             body_limit: DEFAULT_BODY_LIMIT,
             wake: None,
+            security: Arc::new(security::Security::default()),
+            cache: read_cache::ReadCache::default(),
         }
     }
 
@@ -77,6 +85,7 @@ impl<S: Store> AppState<S> {
 
 /// The whole application: API, OpenAPI document, health check and pages.
 pub fn router<S: Store>(state: AppState<S>) -> Router {
+    let security = state.security.clone();
     Router::new()
         .merge(sweeps::routes())
         .merge(cases::routes())
@@ -86,6 +95,7 @@ pub fn router<S: Store>(state: AppState<S>) -> Router {
         .merge(openapi::routes())
         .fallback(|| async { ApiError::not_found("no such route") })
         .with_state(state)
+        .layer(axum::middleware::from_fn_with_state(security, security::guard))
         .layer(tower_http::trace::TraceLayer::new_for_http())
 }
 

@@ -17,6 +17,11 @@ use crate::model::stiffness_label;
 use crate::phase_map::Metric;
 use crate::store::Store;
 
+/// The one piece of script on the pages: each phase map's `onload` attribute records the
+/// decoded width. The content security policy allows exactly this handler, by its hash
+/// ([`super::security`]).
+pub const IMG_ONLOAD: &str = "this.dataset.loaded=this.naturalWidth";
+
 /// The routes of this module.
 pub fn routes<S: Store>() -> Router<AppState<S>> {
     Router::new()
@@ -218,7 +223,7 @@ pub async fn sweep_page<S: Store>(
             let _ = write!(
                 b,
                 "<figure><img class=\"phase-map\" src=\"{src}\" alt=\"{alt}\" data-metric=\"{metric}\" \
-                 onload=\"this.dataset.loaded=this.naturalWidth\"><figcaption>{alt}</figcaption></figure>",
+                 onload=\"{IMG_ONLOAD}\"><figcaption>{alt}</figcaption></figure>",
                 src = escape(&src),
                 alt = escape(m.label()),
                 metric = m.as_str(),

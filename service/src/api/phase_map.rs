@@ -24,7 +24,7 @@ async fn build<S: Store>(st: &AppState<S>, id: i64, q: &HashMap<String, String>)
     let metric = Metric::parse(q.get("metric").map_or("outcome", String::as_str)).map_err(ApiError::bad_request)?;
     let stiffness = Stiffness::parse(q.get("shear_modulus").map(String::as_str)).map_err(ApiError::bad_request)?;
     let sweep = st.store.sweep(id).await?;
-    let cases = st.store.cases(id).await?;
+    let cases = st.cache.cases(&st.store, id, super::read_cache::Use::Metrics).await?;
     phase_map::build(id, &sweep.name, &cases, metric, stiffness).map_err(ApiError::bad_request)
 }
 

@@ -53,7 +53,7 @@ impl SweepView {
             c.finished() as f64 / total as f64
         };
         let status = if c.finished() == total {
-            if summary.cancelled_at.is_some() {
+            if summary.cancelled_at.is_some() && c.cancelled > 0 {
                 "cancelled"
             } else {
                 "finished"
@@ -109,16 +109,34 @@ async fn read_body(headers: &HeaderMap, body: Body, limit: usize) -> Result<Stri
         .map_err(|e| ApiError::bad_request(FieldError::new("body", format!("not UTF-8 text: {e}"))))
 }
 
+/// Longest accepted `Idempotency-Key`, characters.
+pub const MAX_IDEMPOTENCY_KEY: usize = 200;
+
+/// The `Idempotency-Key` header: 1 to 200 printable ASCII characters, or absent.
+fn idempotency_key(headers: &HeaderMap) -> Result<Option<String>, ApiError> {
+    let Some(v) = headers.get("idempotency-key") else {
+        return Ok(None);
+    };
+    let bad = |why: &str| ApiError::new(StatusCode::BAD_REQUEST, Some("idempotency-key"), format!("idempotency-key: {why}"));
+    let s = v.to_str().map_err(|_| bad("must be printable ASCII"))?.trim();
+    if s.is_empty() || s.len() > MAX_IDEMPOTENCY_KEY || !s.bytes().all(|b| b.is_ascii_graphic()) {
+        return Err(bad("must be 1 to 200 printable ASCII characters without spaces"));
+    }
+    Ok(Some(s.to_owned()))
+}
+
 /// Submit a sweep.
 ///
 /// The body is a sweep definition (the schema of `sweeps/*.toml`) as JSON, or as TOML with
 /// `Content-Type: application/toml`. Cases whose input hash matches a completed case are
-/// completed at once by reuse.
+/// completed at once by reuse. With an `Idempotency-Key` header, a retry with the same key
+/// and definition answers 200 with the sweep the first one created, and creates nothing.
 #[utoipa::path(
     post, path = "/api/sweeps", tag = "sweeps",
     request_body(content = SweepSpec, description = "A sweep definition (JSON, or TOML with Content-Type application/toml)"),
     responses(
         (status = 201, description = "Accepted", body = Submitted),
+        (status = 200, description = "Already accepted under the same Idempotency-Key; nothing created", body = Submitted),
         (status = 400, description = "Malformed body (the field is named)", body = super::error::ErrorBody),
         (status = 413, description = "Body over the size limit", body = super::error::ErrorBody),
         (status = 415, description = "Unsupported content type", body = super::error::ErrorBody),
@@ -156,9 +174,31 @@ pub async fn create_sweep<S: Store>(
     } else {
         crate::json_input::parse_json(&text)
     }
-    .map_err(ApiError::bad_request)?;
-    let validated = sweep::validate(&value, &st.models, &st.limits).map_err(ApiError::invalid)?;
+    .map_err(|e| {
+        // A well-formed number out of range is a bad value like any other (422); broken
+        // syntax and duplicate keys are a malformed body (400).
+        if crate::json_input::is_non_finite(&e) {
+            ApiError::invalid(e)
+        } else {
+            ApiError::bad_request(e)
+        }
+    })?;
+    let mut validated = sweep::validate(&value, &st.models, &st.limits).map_err(ApiError::invalid)?;
+    validated.idempotency_key = idempotency_key(&headers)?;
     let created = st.store.create_sweep(&validated, st.store.now_ms()).await?;
+    if created.replayed {
+        let url = format!("/api/sweeps/{}", created.id);
+        tracing::info!(sweep_id = created.id, "submission replayed (same Idempotency-Key)");
+        return Ok((
+            StatusCode::OK,
+            [(header::LOCATION, url.clone())],
+            Json(Submitted {
+                created,
+                name: validated.spec.name,
+                url,
+            }),
+        ));
+    }
     tracing::info!(
         sweep_id = created.id,
         cases = created.cases,

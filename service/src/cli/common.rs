@@ -3,6 +3,7 @@
 use std::time::Duration;
 
 use clap::Args;
+use ricochet_solver::cost::CostLimits;
 use ricochet_service::lease::QueuePolicy;
 use ricochet_service::store::AnyStore;
 
@@ -60,6 +61,41 @@ impl QueueArgs {
         );
         c.poll = secs("poll-seconds", self.poll_seconds)?;
         Ok(c)
+    }
+}
+
+/// Limits on each case's estimated cost (`ricochet_service::admission`), shared by
+/// `serve`, `worker`, `sweep` and `run`.
+#[derive(Debug, Clone, Args)]
+pub struct LimitArgs {
+    /// Peak memory per case, MB (default: half of this host's memory shared among the
+    /// worker slots).
+    #[arg(long)]
+    pub max_case_memory_mb: Option<u64>,
+    /// Time steps per case.
+    #[arg(long, default_value_t = CostLimits::default().max_steps)]
+    pub max_case_steps: u64,
+    /// Samples of a case's time series.
+    #[arg(long, default_value_t = CostLimits::default().max_series_samples)]
+    pub max_series_samples: u64,
+}
+
+impl LimitArgs {
+    /// The limits for `slots` concurrent cases on this host.
+    pub fn limits(&self, slots: usize) -> anyhow::Result<CostLimits> {
+        let mut l = ricochet_service::admission::default_limits(slots);
+        if let Some(mb) = self.max_case_memory_mb {
+            anyhow::ensure!(mb >= 1, "--max-case-memory-mb: must be at least 1");
+            l.max_memory = mb.saturating_mul(1_000_000);
+        }
+        anyhow::ensure!(self.max_case_steps >= 1, "--max-case-steps: must be at least 1");
+        anyhow::ensure!(
+            self.max_series_samples >= 2,
+            "--max-series-samples: must be at least 2"
+        );
+        l.max_steps = self.max_case_steps;
+        l.max_series_samples = self.max_series_samples;
+        Ok(l)
     }
 }
 
@@ -133,4 +169,39 @@ pub fn read_sweep_value(path: &std::path::Path) -> anyhow::Result<serde_json::Va
         ricochet_service::json_input::parse_toml(&text)
     };
     parsed.map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+}
+
+/// How a client reaches a server that has a token: `--token-file` or `RICOCHET_TOKEN`.
+#[derive(Debug, Clone, Args)]
+pub struct ClientAuthArgs {
+    /// A file holding the server's access token.
+    #[arg(long, conflicts_with = "token")]
+    pub token_file: Option<std::path::PathBuf>,
+    /// The server's access token.
+    #[arg(long, env = "RICOCHET_TOKEN", hide_env_values = true)]
+    pub token: Option<String>,
+}
+
+impl ClientAuthArgs {
+    /// An HTTP client that sends `Authorization: Bearer <token>` when a token is given.
+    pub fn client(&self) -> anyhow::Result<reqwest::Client> {
+        let token = match (&self.token_file, &self.token) {
+            (Some(p), _) => Some(
+                std::fs::read_to_string(p)
+                    .map_err(|e| anyhow::anyhow!("--token-file {}: {e}", p.display()))?
+                    .trim()
+                    .to_owned(),
+            ),
+            (None, Some(t)) => Some(t.trim().to_owned()),
+            (None, None) => None,
+        };
+        let mut headers = reqwest::header::HeaderMap::new();
+        if let Some(t) = token {
+            let mut v = reqwest::header::HeaderValue::from_str(&format!("Bearer {t}"))
+                .map_err(|_| anyhow::anyhow!("the token holds characters a header cannot carry"))?;
+            v.set_sensitive(true);
+            headers.insert(reqwest::header::AUTHORIZATION, v);
+        }
+        Ok(reqwest::Client::builder().default_headers(headers).build()?)
+    }
 }

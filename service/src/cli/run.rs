@@ -59,6 +59,8 @@ pub struct RunArgs {
     /// Print the summary as JSON on stdout (no progress bar).
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub limits: super::common::LimitArgs,
 }
 
 fn read_scenario(path: &Path) -> anyhow::Result<Scenario> {
@@ -190,6 +192,9 @@ pub fn summary_json(r: &RunReport, extra: &[(&str, Value)]) -> Value {
 /// Runs `ricochet run`.
 pub fn run(args: RunArgs) -> anyhow::Result<()> {
     let scenario = scenario_from_args(&args)?;
+    // The same admission as the service's: a run that would not fit is refused up front.
+    ricochet_service::admission::check(&scenario, &args.limits.limits(1)?)
+        .map_err(|e| anyhow::anyhow!("{}", e.to_string().trim_start_matches("scenario.")))?;
     let control = RunControl::default();
     let bar = (!args.json && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(1000);

@@ -5,12 +5,13 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use clap::Args;
+use ricochet_service::api::security::Security;
 use ricochet_service::api::{self, AppState};
 use ricochet_service::model::ModelRegistry;
 use ricochet_service::store::Store;
 use ricochet_service::worker::WorkerPool;
 
-use super::common::{self, QueueArgs};
+use super::common::{self, LimitArgs, QueueArgs};
 
 /// Arguments of `ricochet serve`.
 #[derive(Debug, Args)]
@@ -31,8 +32,45 @@ pub struct ServeArgs {
     /// Largest request body, bytes.
     #[arg(long, default_value_t = api::DEFAULT_BODY_LIMIT)]
     pub body_limit: usize,
+    /// A file holding the access token (one line): every `/api` call and page then needs it.
+    #[arg(long, conflicts_with = "token")]
+    pub token_file: Option<std::path::PathBuf>,
+    /// The access token itself (prefer the environment variable or --token-file: command
+    /// lines are visible to other users).
+    #[arg(long, env = "RICOCHET_TOKEN", hide_env_values = true)]
+    pub token: Option<String>,
+    /// Serve a non-loopback address without a token.
+    #[arg(long)]
+    pub insecure: bool,
+    /// A host name clients use to reach this server (repeatable; `*` for any). Default:
+    /// the bind address, localhost, the loopback addresses and this host's name.
+    #[arg(long = "allowed-host")]
+    pub allowed_hosts: Vec<String>,
     #[command(flatten)]
     pub queue: QueueArgs,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+}
+
+/// The token from `--token-file` or `--token`/`RICOCHET_TOKEN`, checked: at least 16
+/// printable ASCII characters.
+pub fn read_token(file: Option<&std::path::Path>, value: Option<&str>) -> anyhow::Result<Option<String>> {
+    let (token, source) = match (file, value) {
+        (Some(p), _) => (
+            std::fs::read_to_string(p)
+                .map_err(|e| anyhow::anyhow!("--token-file {}: {e}", p.display()))?
+                .trim()
+                .to_owned(),
+            "--token-file",
+        ),
+        (None, Some(v)) => (v.trim().to_owned(), "--token / RICOCHET_TOKEN"),
+        (None, None) => return Ok(None),
+    };
+    anyhow::ensure!(
+        token.len() >= 16 && token.bytes().all(|b| b.is_ascii_graphic()),
+        "{source}: the token must be at least 16 printable ASCII characters without spaces"
+    );
+    Ok(Some(token))
 }
 
 /// Runs `ricochet serve`.
@@ -47,14 +85,24 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
 }
 
 async fn serve<S: Store>(store: S, args: ServeArgs) -> anyhow::Result<()> {
+    let token = read_token(args.token_file.as_deref(), args.token.as_deref())?;
+    anyhow::ensure!(
+        token.is_some() || args.bind.ip().is_loopback() || args.insecure,
+        "--bind {}: a non-loopback address needs a token (--token-file or RICOCHET_TOKEN), or --insecure",
+        args.bind
+    );
+    let security = Arc::new(Security {
+        token,
+        allowed_hosts: Security::default_hosts(&args.bind, &args.allowed_hosts),
+    });
     let models = Arc::new(ModelRegistry::standard());
     let slots = args.workers.unwrap_or_else(common::cores);
+    // Admission uses the budget of this server's slots (one, for an API-only server).
+    let limits = args.limits.limits(slots.max(1))?;
     let pool = (slots > 0).then(|| -> anyhow::Result<WorkerPool> {
-        Ok(WorkerPool::start(
-            store.clone(),
-            models.clone(),
-            args.queue.worker_config(slots)?,
-        ))
+        let mut config = args.queue.worker_config(slots)?;
+        config.limits = limits;
+        Ok(WorkerPool::start(store.clone(), models.clone(), config))
     });
     let pool = pool.transpose()?;
     // Rescue expired leases even when no in-process worker claims (API-only servers).
@@ -75,8 +123,10 @@ async fn serve<S: Store>(store: S, args: ServeArgs) -> anyhow::Result<()> {
     let mut state = AppState::new(store.clone());
     state.models = models;
     state.limits.max_cases = args.max_cases;
+    state.limits.cost = limits;
     state.body_limit = args.body_limit;
     state.wake = pool.as_ref().map(WorkerPool::waker);
+    state.security = security;
     let listener = tokio::net::TcpListener::bind(args.bind).await?;
     let addr = listener.local_addr()?;
     tracing::info!(workers = slots, database = %args.database_url, "listening on http://{addr}");

@@ -16,6 +16,8 @@ pub struct StatusArgs {
     /// Read this database instead of asking a server (default when no --server is given).
     #[arg(long, env = "RICOCHET_DATABASE_URL")]
     pub database_url: Option<String>,
+    #[command(flatten)]
+    pub auth: common::ClientAuthArgs,
 }
 
 fn print(sweeps: &[SweepSummary]) {
@@ -56,7 +58,7 @@ pub fn run(args: StatusArgs) -> anyhow::Result<()> {
                 Some(id) => format!("{base}/api/sweeps/{id}"),
                 None => format!("{base}/api/sweeps"),
             };
-            let resp = reqwest::get(&url).await?;
+            let resp = args.auth.client()?.get(&url).send().await?;
             let status = resp.status();
             let body = resp.text().await?;
             anyhow::ensure!(

@@ -20,7 +20,12 @@ pub struct SubmitArgs {
     /// Wait for the sweep to finish, with a progress bar.
     #[arg(long)]
     pub wait: bool,
+    #[command(flatten)]
+    pub auth: common::ClientAuthArgs,
 }
+
+/// Tries of a submission whose connection fails (same Idempotency-Key each time).
+const SUBMIT_TRIES: u64 = 3;
 
 /// The message of an API error body, or the raw text.
 pub fn error_text(status: reqwest::StatusCode, body: &str) -> String {
@@ -36,13 +41,28 @@ pub fn run(args: SubmitArgs) -> anyhow::Result<()> {
     let value = common::read_sweep_value(&args.file)?;
     let base = args.server.trim_end_matches('/').to_owned();
     common::runtime()?.block_on(async move {
-        let client = reqwest::Client::new();
-        let resp = client
-            .post(format!("{base}/api/sweeps"))
-            .json(&value)
-            .send()
-            .await
-            .with_context(|| format!("POST {base}/api/sweeps"))?;
+        let client = args.auth.client()?;
+        // One key for every try: a submission the server committed before the connection
+        // broke is found again, not made twice.
+        let key = hex::encode(rand::random::<[u8; 16]>());
+        let mut tries = 0;
+        let resp = loop {
+            tries += 1;
+            match client
+                .post(format!("{base}/api/sweeps"))
+                .header("idempotency-key", &key)
+                .json(&value)
+                .send()
+                .await
+            {
+                Ok(r) => break r,
+                Err(e) if tries < SUBMIT_TRIES && (e.is_connect() || e.is_timeout() || e.is_request()) => {
+                    eprintln!("POST {base}/api/sweeps: {e}; trying again with the same Idempotency-Key");
+                    tokio::time::sleep(Duration::from_millis(500 * tries)).await;
+                }
+                Err(e) => return Err(e).with_context(|| format!("POST {base}/api/sweeps")),
+            }
+        };
         let status = resp.status();
         let body = resp.text().await?;
         if !status.is_success() {
@@ -51,7 +71,8 @@ pub fn run(args: SubmitArgs) -> anyhow::Result<()> {
         let v: Value = serde_json::from_str(&body)?;
         let id = v["id"].as_i64().context("the server's answer has no sweep id")?;
         println!(
-            "submitted sweep {id} ({}): {} cases, {} reused; {base}/sweeps/{id}",
+            "{} sweep {id} ({}): {} cases, {} reused; {base}/sweeps/{id}",
+            if v["replayed"] == true { "found already submitted" } else { "submitted" },
             v["name"].as_str().unwrap_or(""),
             v["cases"],
             v["reused"]

@@ -12,7 +12,7 @@ use ricochet_service::store::{CaseRow, Store};
 use ricochet_service::sweep::{self, Limits};
 use ricochet_service::worker::WorkerPool;
 
-use super::common::{self, QueueArgs};
+use super::common::{self, LimitArgs, QueueArgs};
 
 /// Arguments of `ricochet sweep`.
 #[derive(Debug, Args)]
@@ -30,6 +30,8 @@ pub struct SweepArgs {
     pub out: PathBuf,
     #[command(flatten)]
     pub queue: QueueArgs,
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }
 
 /// Runs `ricochet sweep`.
@@ -37,7 +39,12 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     common::init_tracing("warn");
     let models = Arc::new(ModelRegistry::standard());
     let value = common::read_sweep_value(&args.file)?;
-    let validated = sweep::validate(&value, &models, &Limits::default())
+    let slots = args.workers.unwrap_or_else(common::cores).max(1);
+    let limits = Limits {
+        cost: args.limits.limits(slots)?,
+        ..Limits::default()
+    };
+    let validated = sweep::validate(&value, &models, &limits)
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.file.display()))?;
     common::runtime()?.block_on(async move {
         let store = common::open_store(&args.database_url, args.queue.policy()?, 16).await?;
@@ -58,7 +65,9 @@ async fn run_sweep<S: Store>(
     args: &SweepArgs,
 ) -> anyhow::Result<()> {
     let slots = args.workers.unwrap_or_else(common::cores).max(1);
-    let pool = WorkerPool::start(store.clone(), models, args.queue.worker_config(slots)?);
+    let mut config = args.queue.worker_config(slots)?;
+    config.limits = args.limits.limits(slots)?;
+    let pool = WorkerPool::start(store.clone(), models, config);
     let total = store.sweep(id).await?.counts.total();
     let bar = indicatif::ProgressBar::new(total);
     bar.set_style(

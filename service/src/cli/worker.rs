@@ -10,7 +10,7 @@ use ricochet_service::model::ModelRegistry;
 use ricochet_service::store::Store;
 use ricochet_service::worker::{PoolStats, WorkerPool};
 
-use super::common::{self, QueueArgs};
+use super::common::{self, LimitArgs, QueueArgs};
 
 /// Arguments of `ricochet worker`.
 #[derive(Debug, Args)]
@@ -31,6 +31,8 @@ pub struct WorkerArgs {
     pub max_cases: Option<u64>,
     #[command(flatten)]
     pub queue: QueueArgs,
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }
 
 /// Runs `ricochet worker`.
@@ -53,6 +55,7 @@ pub fn run(args: WorkerArgs) -> anyhow::Result<()> {
 async fn work<S: Store>(store: S, args: WorkerArgs) -> anyhow::Result<()> {
     let slots = args.slots.unwrap_or_else(common::cores).max(1);
     let mut config = args.queue.worker_config(slots)?;
+    config.limits = args.limits.limits(slots)?;
     if let Some(s) = args.idle_exit {
         anyhow::ensure!(s.is_finite() && s >= 0.0, "--idle-exit: {s} is not a number of seconds");
         config.idle_exit = Some(Duration::from_secs_f64(s));

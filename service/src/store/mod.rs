@@ -64,6 +64,14 @@ pub enum StoreError {
         /// Why it cannot be used.
         reason: String,
     },
+    /// The `Idempotency-Key` names a sweep created from another definition.
+    #[error("idempotency-key: {key:?} was used for sweep {id} with another definition")]
+    KeyReused {
+        /// The key.
+        key: String,
+        /// The sweep created under it.
+        id: i64,
+    },
     /// A row that breaks the schema's invariants.
     #[error("stored data is inconsistent: {0}")]
     Corrupt(String),
@@ -117,6 +125,8 @@ pub struct SweepCreated {
     pub cases: u64,
     /// Cases completed at once by reusing a stored result with the same input hash.
     pub reused: u64,
+    /// The sweep existed already: created earlier under the same `Idempotency-Key`.
+    pub replayed: bool,
 }
 
 /// What cancelling a sweep did.

@@ -317,8 +317,12 @@ impl Store for PostgresStore {
         let spec = serde_json::to_string(&sweep.spec).map_err(|e| StoreError::Corrupt(e.to_string()))?;
         let hashes: Vec<String> = sweep.cases.iter().map(|c| c.input_hash.clone()).collect();
         let mut tx = self.pool.begin().await?;
-        let id: i64 = sqlx::query_scalar(
-            "INSERT INTO sweeps (name, spec, priority, max_attempts, created_at) VALUES ($1, $2, $3, $4, $5)
+        // With a key, a concurrent submission of the same key waits on the unique index and
+        // then inserts nothing; the sweep it made is looked up instead.
+        let inserted: Option<i64> = sqlx::query_scalar(
+            "INSERT INTO sweeps (name, spec, priority, max_attempts, created_at, idempotency_key)
+             VALUES ($1, $2, $3, $4, $5, $6)
+             ON CONFLICT (idempotency_key) DO NOTHING
              RETURNING id",
         )
         .bind(&sweep.spec.name)
@@ -326,8 +330,31 @@ impl Store for PostgresStore {
         .bind(i64::from(sweep.spec.priority))
         .bind(i64::from(sweep.max_attempts))
         .bind(now)
-        .fetch_one(&mut *tx)
+        .bind(&sweep.idempotency_key)
+        .fetch_optional(&mut *tx)
         .await?;
+        let Some(id) = inserted else {
+            tx.rollback().await?;
+            let key = sweep.idempotency_key.clone().unwrap_or_default();
+            let row = sqlx::query(
+                "SELECT s.id, s.spec, (SELECT COUNT(*) FROM cases c WHERE c.sweep_id = s.id) AS n,
+                   (SELECT COUNT(*) FROM cases c WHERE c.sweep_id = s.id AND c.reused) AS r
+                 FROM sweeps s WHERE s.idempotency_key = $1",
+            )
+            .bind(&key)
+            .fetch_one(&self.pool)
+            .await?;
+            let id: i64 = row.get("id");
+            if row.get::<String, _>("spec") != spec {
+                return Err(StoreError::KeyReused { key, id });
+            }
+            return Ok(SweepCreated {
+                id,
+                cases: u64_of(row.get::<i64, _>("n")),
+                reused: u64_of(row.get::<i64, _>("r")),
+                replayed: true,
+            });
+        };
         // All cases in one statement: arrays unnested into rows, each joined with the stored
         // result of its input hash (if any), which completes it at once by reuse.
         let n = sweep.cases.len();
@@ -376,6 +403,7 @@ impl Store for PostgresStore {
             id,
             cases: n as u64,
             reused: u64_of(reused),
+            replayed: false,
         })
     }
 

@@ -197,14 +197,41 @@ impl Store for SqliteStore {
     async fn create_sweep(&self, sweep: &ValidatedSweep, now: i64) -> Result<SweepCreated, StoreError> {
         let spec = serde_json::to_string(&sweep.spec).map_err(|e| StoreError::Corrupt(e.to_string()))?;
         let mut tx = self.writer.begin_with("BEGIN IMMEDIATE").await?;
+        if let Some(key) = &sweep.idempotency_key {
+            // Writers are serialised by BEGIN IMMEDIATE: the look-up and the insert below
+            // cannot interleave with another submission's.
+            let found = sqlx::query("SELECT id, spec FROM sweeps WHERE idempotency_key = ?")
+                .bind(key)
+                .fetch_optional(&mut *tx)
+                .await?;
+            if let Some(row) = found {
+                let (id, stored): (i64, String) = (row.get("id"), row.get("spec"));
+                if stored != spec {
+                    return Err(StoreError::KeyReused { key: key.clone(), id });
+                }
+                let counts = sqlx::query("SELECT COUNT(*) AS n, COALESCE(SUM(reused), 0) AS r FROM cases WHERE sweep_id = ?")
+                    .bind(id)
+                    .fetch_one(&mut *tx)
+                    .await?;
+                tx.commit().await?;
+                return Ok(SweepCreated {
+                    id,
+                    cases: counts.get::<i64, _>("n") as u64,
+                    reused: counts.get::<i64, _>("r") as u64,
+                    replayed: true,
+                });
+            }
+        }
         let id: i64 = sqlx::query_scalar(
-            "INSERT INTO sweeps (name, spec, priority, max_attempts, created_at) VALUES (?, ?, ?, ?, ?) RETURNING id",
+            "INSERT INTO sweeps (name, spec, priority, max_attempts, created_at, idempotency_key)
+             VALUES (?, ?, ?, ?, ?, ?) RETURNING id",
         )
         .bind(&sweep.spec.name)
         .bind(&spec)
         .bind(sweep.spec.priority)
         .bind(sweep.max_attempts)
         .bind(now)
+        .bind(&sweep.idempotency_key)
         .fetch_one(&mut *tx)
         .await?;
         let mut reused = 0;
@@ -244,6 +271,7 @@ impl Store for SqliteStore {
             id,
             cases: sweep.cases.len() as u64,
             reused,
+            replayed: false,
         })
     }
 

@@ -57,7 +57,7 @@ pub fn synthetic_grid(name: &str, n: usize, delay: f64, tag: f64) -> ValidatedSw
         "grid": {"v0": v0, "beta": beta}});
     let limits = Limits {
         max_cases: 100_000,
-        default_max_attempts: 3,
+        ..Limits::default()
     };
     validate(&v, &ModelRegistry::standard(), &limits).expect("valid benchmark sweep")
 }

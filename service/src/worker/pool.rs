@@ -38,6 +38,9 @@ pub struct WorkerConfig {
     /// Stop claiming after this many claims over all slots (`None`: no limit). Running
     /// cases finish first.
     pub max_cases: Option<u64>,
+    /// Limits on a case's estimated cost, checked again before each run
+    /// ([`crate::admission`]); a case over them is discarded with the reason.
+    pub limits: ricochet_solver::cost::CostLimits,
 }
 
 impl WorkerConfig {
@@ -50,6 +53,7 @@ impl WorkerConfig {
             poll: Duration::from_millis(250),
             idle_exit: None,
             max_cases: None,
+            limits: crate::admission::default_limits(slots),
         }
     }
 }
@@ -289,7 +293,7 @@ async fn slot_loop<S: Store>(
                     attempt = claim.attempt,
                     worker = %worker
                 );
-                let end = run_claim(&store, &runner, claim, config.heartbeat, &mut shutdown)
+                let end = run_claim(&store, &runner, claim, config.heartbeat, &config.limits, &mut shutdown)
                     .instrument(span)
                     .await;
                 let counter = match end {

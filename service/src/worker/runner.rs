@@ -5,6 +5,7 @@ use std::panic::AssertUnwindSafe;
 use std::sync::Arc;
 use std::time::Duration;
 
+use ricochet_solver::cost::CostLimits;
 use tokio::sync::watch;
 use tokio::time::{MissedTickBehavior, interval_at};
 
@@ -53,6 +54,7 @@ pub async fn run_claim<S: Store>(
     runner: &Arc<dyn CaseRunner>,
     claim: Claim,
     heartbeat: Duration,
+    limits: &CostLimits,
     shutdown: &mut watch::Receiver<bool>,
 ) -> CaseEnd {
     let lease = claim.lease.clone();
@@ -64,6 +66,13 @@ pub async fn run_claim<S: Store>(
             return record_failure(store, &lease, &msg, true).await;
         }
     };
+    // Checked again here: the case may have been stored by an older build or under other
+    // limits, and running it could take this process down.
+    if let Err(e) = runner.check_cost(&case, limits) {
+        let msg = format!("not run: {e}");
+        tracing::warn!("{msg}");
+        return record_failure(store, &lease, &msg, true).await;
+    }
     tracing::info!(
         v0 = case.v0,
         beta = case.beta,
