@@ -74,7 +74,7 @@ pub const MAX_STORED_SAMPLES: usize = 50_000;
 
 /// A run stops once it has taken this many times its estimated steps (plus
 /// [`STEP_BUDGET_SLACK`]): a case that would grow without bound ends with that reason.
-pub const STEP_BUDGET_FACTOR: u64 = 2;
+pub const STEP_BUDGET_FACTOR: u64 = 4;
 /// Steps added to the budget, for short runs whose estimate is a few hundred steps.
 pub const STEP_BUDGET_SLACK: u64 = 10_000;
 

@@ -73,10 +73,13 @@ impl Default for Limits {
     }
 }
 
-/// A sweep definition as submitted.
+/// A sweep definition as submitted. The schema states the bounds [`parse_spec`] enforces.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
 pub struct SweepSpec {
-    /// A name for people, 1..=200 characters.
+    /// A name for people, 1..=200 printable characters (no control or bidirectional
+    /// formatting characters).
+    #[schema(min_length = 1, max_length = 200, pattern = r"\S")]
     pub name: String,
     /// Overrides of the default scenario (a scenario file's keys; `model` among them).
     #[schema(value_type = Object)]
@@ -84,27 +87,34 @@ pub struct SweepSpec {
     pub scenario: Map<String, Value>,
     /// A full grid over v0 x beta x stiffness.
     #[serde(default)]
+    #[schema(nullable = false)]
     pub grid: Option<Grid>,
     /// Explicit cases, after the grid's.
     #[serde(default)]
     pub cases: Vec<CaseSpec>,
     /// Higher runs first; -1000..=1000, default 0.
     #[serde(default)]
+    #[schema(minimum = -1000, maximum = 1000)]
     pub priority: i32,
     /// Attempts before a failing case is discarded, 1..=20 (default 3).
     #[serde(default)]
+    #[schema(nullable = false, minimum = 1, maximum = 20)]
     pub max_attempts: Option<u32>,
 }
 
 /// A full grid: every v0 with every beta with every stiffness.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
 pub struct Grid {
-    /// Impact speeds, m/s.
+    /// Impact speeds, m/s, each 0.1..=100, distinct.
+    #[schema(min_items = 1, max_items = 1000)]
     pub v0: Vec<f64>,
-    /// Impact angles below horizontal, degrees.
+    /// Impact angles below horizontal, degrees, each 0.1..=90, distinct.
+    #[schema(min_items = 1, max_items = 1000)]
     pub beta: Vec<f64>,
-    /// Long-term shear moduli, Pa.
+    /// Long-term shear moduli, Pa, each 100..=1e10, distinct.
     #[serde(default)]
+    #[schema(min_items = 1, max_items = 1000)]
     pub shear_modulus: Vec<f64>,
     /// Also the rigid-sphere limit.
     #[serde(default)]
@@ -113,13 +123,17 @@ pub struct Grid {
 
 /// One explicit case.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
 pub struct CaseSpec {
     /// Impact speed, m/s.
+    #[schema(minimum = 0.1, maximum = 100.0)]
     pub v0: f64,
     /// Impact angle below horizontal, degrees.
+    #[schema(minimum = 0.1, maximum = 90.0)]
     pub beta: f64,
-    /// Long-term shear modulus, Pa (default: the scenario's).
+    /// Long-term shear modulus, Pa (default: the scenario's); not with `rigid`.
     #[serde(default)]
+    #[schema(nullable = false, minimum = 100.0, maximum = 1e10)]
     pub shear_modulus: Option<f64>,
     /// The rigid-sphere limit.
     #[serde(default)]

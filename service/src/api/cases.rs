@@ -89,6 +89,16 @@ fn csv_rows(cases: &[CaseRow], header: bool) -> String {
     String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
 }
 
+/// The formats of a case list.
+#[derive(Debug, Clone, Copy, utoipa::ToSchema)]
+#[schema(rename_all = "lowercase")]
+pub enum CasesFormat {
+    /// JSON (the default).
+    Json,
+    /// CSV, one row per case.
+    Csv,
+}
+
 /// Largest page of `?limit=`.
 pub const MAX_PAGE: usize = 10_000;
 
@@ -99,12 +109,15 @@ pub const MAX_PAGE: usize = 10_000;
     get, path = "/api/sweeps/{id}/cases", tag = "cases",
     params(
         ("id" = i64, Path, description = "Sweep id"),
-        ("format" = Option<String>, Query, description = "json (default) or csv"),
+        ("format" = Option<CasesFormat>, Query, description = "json (default) or csv"),
         ("after" = Option<i64>, Query, description = "Only cases with a larger id"),
         ("limit" = Option<usize>, Query, minimum = 1, maximum = 10000, description = "At most this many cases"),
     ),
     responses(
-        (status = 200, body = [CaseRow], description = "JSON, or text/csv with ?format=csv"),
+        (status = 200, description = "The cases: JSON, or CSV with ?format=csv", content(
+            (Vec<CaseRow> = "application/json"),
+            (String = "text/csv")
+        )),
         (status = 400, body = super::error::ErrorBody), (status = 404, body = super::error::ErrorBody)
     )
 )]

@@ -56,9 +56,80 @@ use crate::store::{StateCounts, Store};
         crate::store::WorkerInfo,
         crate::store::RunningCase,
         Health,
-    ))
+    )),
+    modifiers(&CommonAnswers)
 )]
 pub struct ApiDoc;
+
+/// What every route may answer besides its own responses, from the middleware
+/// ([`super::security`]) and the router: 401 (token), 403 (Origin, Host), 405, 415 on the
+/// POSTs, 400 and 404 on routes with an id, each the JSON error body; the bearer scheme; and
+/// the TOML body of a submission.
+#[derive(Debug)]
+pub struct CommonAnswers;
+
+impl utoipa::Modify for CommonAnswers {
+    fn modify(&self, doc: &mut utoipa::openapi::OpenApi) {
+        use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityRequirement, SecurityScheme};
+        use utoipa::openapi::{Content, Ref, RefOr, ResponseBuilder};
+        let error = |what: &str| {
+            RefOr::T(
+                ResponseBuilder::new()
+                    .description(what)
+                    .content("application/json", Content::new(Some(Ref::from_schema_name("ErrorBody"))))
+                    .build(),
+            )
+        };
+        if let Some(c) = doc.components.as_mut() {
+            c.add_security_scheme(
+                "bearer",
+                SecurityScheme::Http(HttpBuilder::new().scheme(HttpAuthScheme::Bearer).build()),
+            );
+        }
+        for (path, item) in doc.paths.paths.iter_mut() {
+            let has_id = path.contains("{id}");
+            let api = path.starts_with("/api/");
+            let ops = [
+                (item.get.as_mut(), false),
+                (item.post.as_mut(), true),
+                (item.put.as_mut(), true),
+                (item.delete.as_mut(), true),
+            ];
+            for (op, post) in ops {
+                let Some(op) = op else { continue };
+                let r = &mut op.responses.responses;
+                let mut add = |code: &str, what: &str| {
+                    r.entry(code.to_owned()).or_insert_with(|| error(what));
+                };
+                add("403", "Refused: a foreign Origin or a Host name this server does not answer to");
+                add("405", "The route does not take this method");
+                if api {
+                    add("401", "The server has a token and the request did not carry it");
+                    add("400", "A malformed request (the field or query parameter is named)");
+                }
+                if has_id {
+                    add("404", "No such sweep or case");
+                }
+                if post {
+                    add("415", "The body's content type is not accepted");
+                }
+                if api {
+                    op.security = Some(vec![SecurityRequirement::new("bearer", Vec::<String>::new())]);
+                }
+            }
+        }
+        // A submission may be TOML, the text of a `sweeps/*.toml` file.
+        if let Some(item) = doc.paths.paths.get_mut("/api/sweeps")
+            && let Some(post) = item.post.as_mut()
+            && let Some(body) = post.request_body.as_mut()
+            && let Some(json) = body.content.get("application/json").cloned()
+        {
+            let mut toml = json;
+            toml.example = None;
+            body.content.insert("application/toml".to_owned(), toml);
+        }
+    }
+}
 
 /// The routes of this module.
 pub fn routes<S: Store>() -> Router<AppState<S>> {

@@ -13,6 +13,16 @@ use crate::model::FieldError;
 use crate::phase_map::{self, Metric, PhaseMap, Stiffness};
 use crate::store::Store;
 
+/// The formats of a phase map.
+#[derive(Debug, Clone, Copy, utoipa::ToSchema)]
+#[schema(rename_all = "lowercase")]
+pub enum MapFormat {
+    /// JSON (the default).
+    Json,
+    /// An SVG picture.
+    Svg,
+}
+
 /// The routes of this module.
 pub fn routes<S: Store>() -> Router<AppState<S>> {
     Router::new()
@@ -44,12 +54,15 @@ fn svg(map: &PhaseMap) -> Response {
     get, path = "/api/sweeps/{id}/phase-map", tag = "phase maps",
     params(
         ("id" = i64, Path, description = "Sweep id"),
-        ("metric" = Option<String>, Query, description = "outcome | energy_ratio | collision_time | deformation_time"),
+        ("metric" = Option<Metric>, Query, description = "outcome | energy_ratio | collision_time | deformation_time"),
         ("shear_modulus" = Option<String>, Query, description = "stiffness: modulus in Pa, or `rigid`"),
-        ("format" = Option<String>, Query, description = "json (default) or svg"),
+        ("format" = Option<MapFormat>, Query, description = "json (default) or svg"),
     ),
     responses(
-        (status = 200, body = PhaseMap, description = "JSON grid (or image/svg+xml with format=svg)"),
+        (status = 200, description = "The grid as JSON, or the picture with format=svg", content(
+            (PhaseMap = "application/json"),
+            (String = "image/svg+xml")
+        )),
         (status = 400, body = super::error::ErrorBody), (status = 404, body = super::error::ErrorBody)
     )
 )]
@@ -76,7 +89,7 @@ pub async fn phase_map_any<S: Store>(
     get, path = "/api/sweeps/{id}/phase-map.svg", tag = "phase maps",
     params(
         ("id" = i64, Path, description = "Sweep id"),
-        ("metric" = Option<String>, Query, description = "outcome | energy_ratio | collision_time | deformation_time"),
+        ("metric" = Option<Metric>, Query, description = "outcome | energy_ratio | collision_time | deformation_time"),
         ("shear_modulus" = Option<String>, Query, description = "stiffness: modulus in Pa, or `rigid`"),
     ),
     responses((status = 200, content_type = "image/svg+xml", body = String), (status = 400, body = super::error::ErrorBody))
