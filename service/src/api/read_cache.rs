@@ -80,7 +80,8 @@ impl ReadCache {
             g.clock += 1;
             let used = g.clock;
             if g.entries.len() >= MAX_SWEEPS && !g.entries.contains_key(&sweep_id) {
-                if let Some(oldest) = g.entries.iter().min_by_key(|(_, e)| e.used).map(|(k, _)| *k) {
+                let oldest: Option<i64> = g.entries.iter().min_by_key(|(_, e)| e.used).map(|(k, _)| *k);
+                if let Some(oldest) = oldest {
                     g.entries.remove(&oldest);
                 }
             }

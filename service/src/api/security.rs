@@ -85,7 +85,7 @@ impl Security {
         if !bind.ip().is_unspecified() {
             hosts.push(bind.ip().to_string());
         }
-        hosts.push(crate::worker::host_name());
+        hosts.push(crate::worker::pool::host_name());
         hosts.extend(extra.iter().cloned());
         hosts.sort();
         hosts.dedup();
