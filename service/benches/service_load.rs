@@ -50,11 +50,7 @@ async fn main() {
     let policy = QueuePolicy::default();
     let store = SqliteStore::open(&url, policy).await.unwrap();
     let models = Arc::new(ModelRegistry::standard());
-    let pool = WorkerPool::start(
-        store.clone(),
-        models.clone(),
-        WorkerConfig::new(slots, policy.lease),
-    );
+    let pool = WorkerPool::start(store.clone(), models.clone(), WorkerConfig::new(slots, policy.lease));
     let mut state = AppState::new(store.clone());
     state.models = models;
     state.wake = Some(pool.waker());
@@ -107,7 +103,12 @@ async fn main() {
         for i in 0..POSTS {
             let c = client.clone();
             let b = base.clone();
-            let body = rom_sweep(&format!("load-{round}-{i}"), 3, 2, 0.01 * (round * POSTS + i) as f64 + 0.5);
+            let body = rom_sweep(
+                &format!("load-{round}-{i}"),
+                3,
+                2,
+                0.01 * (round * POSTS + i) as f64 + 0.5,
+            );
             tasks.push(tokio::spawn(async move {
                 let t = Instant::now();
                 let r = c.post(format!("{b}/api/sweeps")).json(&body).send().await;
@@ -127,7 +128,10 @@ async fn main() {
             let c = client.clone();
             let id = read_ids[i % read_ids.len()];
             let (name, path): (&'static str, String) = match i % 5 {
-                0 => ("GET phase-map", format!("/api/sweeps/{id}/phase-map?metric=energy_ratio")),
+                0 => (
+                    "GET phase-map",
+                    format!("/api/sweeps/{id}/phase-map?metric=energy_ratio"),
+                ),
                 1 => ("GET phase-map.svg", format!("/api/sweeps/{id}/phase-map.svg")),
                 2 => ("GET cases", format!("/api/sweeps/{id}/cases")),
                 3 => ("GET sweep", format!("/api/sweeps/{id}")),
@@ -158,7 +162,10 @@ async fn main() {
     println!(
         "service_load: {rounds} round(s) of {POSTS} POSTs + {GETS} GETs at once, {slots} worker slots running ROM cases"
     );
-    println!("{:<20} {:>6} {:>10} {:>10} {:>10}", "endpoint", "n", "p50 ms", "p99 ms", "max ms");
+    println!(
+        "{:<20} {:>6} {:>10} {:>10} {:>10}",
+        "endpoint", "n", "p50 ms", "p99 ms", "max ms"
+    );
     let mut all_gets = Vec::new();
     for (name, v) in &mut latencies {
         v.sort_by(f64::total_cmp);

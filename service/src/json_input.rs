@@ -92,7 +92,11 @@ pub fn parse_json(text: &str) -> Result<Value, FieldError> {
             let name: String = serde_json::from_str(&key).unwrap_or_else(|_| key.clone());
             // The scan stops inside the second occurrence's value or at the key itself.
             if !(path == name || path.ends_with(&format!(".{name}"))) {
-                path = if path.is_empty() { name.clone() } else { format!("{path}.{name}") };
+                path = if path.is_empty() {
+                    name.clone()
+                } else {
+                    format!("{path}.{name}")
+                };
             }
             return FieldError::new(path, format!("duplicate key {key}: each key may appear once"));
         }
@@ -104,11 +108,12 @@ pub fn parse_json(text: &str) -> Result<Value, FieldError> {
         let non_finite = ["NaN", "nan", "Infinity", "-Infinity", "inf", "-inf", "+inf"]
             .iter()
             .any(|w| rest.starts_with(w));
-        let message = if non_finite || e.to_string().contains("number out of range") || e.to_string().starts_with(NON_FINITE) {
-            format!("{NON_FINITE} (NaN, infinities and numbers beyond 1.8e308 are rejected)")
-        } else {
-            format!("malformed JSON: {e}")
-        };
+        let message =
+            if non_finite || e.to_string().contains("number out of range") || e.to_string().starts_with(NON_FINITE) {
+                format!("{NON_FINITE} (NaN, infinities and numbers beyond 1.8e308 are rejected)")
+            } else {
+                format!("malformed JSON: {e}")
+            };
         FieldError::new(path, message)
     })
 }
@@ -127,7 +132,10 @@ fn toml_to_json(v: toml::Value, path: &str) -> Result<Value, FieldError> {
         toml::Value::Float(f) => match serde_json::Number::from_f64(f) {
             Some(n) => Value::Number(n),
             None => {
-                return Err(FieldError::new(path, format!("{NON_FINITE} (nan and inf are rejected)")));
+                return Err(FieldError::new(
+                    path,
+                    format!("{NON_FINITE} (nan and inf are rejected)"),
+                ));
             }
         },
         toml::Value::Boolean(b) => Value::Bool(b),

@@ -384,7 +384,10 @@ fn in_range(x: f64, field: &str, lo: f64, hi: f64, what: &str) -> Result<f64, Fi
     if x >= lo && x <= hi {
         Ok(x)
     } else {
-        Err(FieldError::new(field, format!("{} is out of range: {what}", readable(x))))
+        Err(FieldError::new(
+            field,
+            format!("{} is out of range: {what}", readable(x)),
+        ))
     }
 }
 

@@ -181,7 +181,8 @@ pub fn estimate(scenario: &Scenario) -> CostEstimate {
                 f64::INFINITY
             } else {
                 let g0 = s.sphere.shear_modulus / (1.0 - s.sphere.prony.sum_g());
-                let k = Elastomer::default_bulk_modulus(s.sphere.shear_modulus, &s.sphere.prony, s.sphere.poisson_ratio);
+                let k =
+                    Elastomer::default_bulk_modulus(s.sphere.shear_modulus, &s.sphere.prony, s.sphere.poisson_ratio);
                 let cd = ((k + 4.0 / 3.0 * g0) / s.sphere.density).sqrt();
                 0.9 * 0.5 * s.sphere.mesh_size / cd
             };
@@ -191,7 +192,16 @@ pub fn estimate(scenario: &Scenario) -> CostEstimate {
                 + (elements as f64) * SPHERE_BYTES_PER_ELEMENT as f64
                 + (base_samples as f64) * SERIES_BYTES_PER_SAMPLE as f64
                 + BASE_BYTES as f64;
-            finish(s.model, cells, elements, time_step, steps, memory, base_samples, s.outputs.sample_interval)
+            finish(
+                s.model,
+                cells,
+                elements,
+                time_step,
+                steps,
+                memory,
+                base_samples,
+                s.outputs.sample_interval,
+            )
         }
         ModelKind::Rom => {
             let closure = crate::rom::RomClosure::default();
@@ -205,7 +215,16 @@ pub fn estimate(scenario: &Scenario) -> CostEstimate {
             };
             let samples = base_samples.saturating_add(events);
             let memory = (samples as f64) * SERIES_BYTES_PER_SAMPLE as f64 + BASE_BYTES as f64;
-            finish(s.model, 0, 0, time_step, steps, memory, samples, s.outputs.sample_interval)
+            finish(
+                s.model,
+                0,
+                0,
+                time_step,
+                steps,
+                memory,
+                samples,
+                s.outputs.sample_interval,
+            )
         }
     }
 }
@@ -251,12 +270,18 @@ impl CostEstimate {
             } else if sphere >= self.series_samples * SERIES_BYTES_PER_SAMPLE {
                 (
                     "sphere.mesh_size",
-                    format!("{} sphere elements; a coarser sphere.mesh_size", human_count(self.elements)),
+                    format!(
+                        "{} sphere elements; a coarser sphere.mesh_size",
+                        human_count(self.elements)
+                    ),
                 )
             } else {
                 (
                     "outputs.sample_interval",
-                    format!("{} samples; a longer outputs.sample_interval", human_count(self.series_samples)),
+                    format!(
+                        "{} samples; a longer outputs.sample_interval",
+                        human_count(self.series_samples)
+                    ),
                 )
             };
             return Err(OverLimit {
@@ -337,12 +362,22 @@ mod tests {
         let e = estimate(&s);
         let r = run(&s, &RunControl::default()).unwrap();
         let ratio = e.steps as f64 / r.steps as f64;
-        assert!((0.75..=1.25).contains(&ratio), "estimated {} steps, ran {}", e.steps, r.steps);
+        assert!(
+            (0.75..=1.25).contains(&ratio),
+            "estimated {} steps, ran {}",
+            e.steps,
+            r.steps
+        );
         let mut s = rom();
         s.stop_when_settled = false;
         let e = estimate(&s);
         let r = run(&s, &RunControl::default()).unwrap();
-        assert!(e.steps.abs_diff(r.steps) <= 1, "estimated {} steps, ran {}", e.steps, r.steps);
+        assert!(
+            e.steps.abs_diff(r.steps) <= 1,
+            "estimated {} steps, ran {}",
+            e.steps,
+            r.steps
+        );
         assert!(r.series.time.len() as u64 <= e.series_samples);
     }
 

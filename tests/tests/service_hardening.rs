@@ -31,7 +31,9 @@ struct Server {
 /// A server with `slots` worker slots, these limits, and this security policy.
 async fn start(slots: usize, limits: CostLimits, security: Security) -> Server {
     let dir = tempfile::tempdir().unwrap();
-    let store = SqliteStore::open(&sqlite_url(dir.path(), "q.db"), TEST_POLICY).await.unwrap();
+    let store = SqliteStore::open(&sqlite_url(dir.path(), "q.db"), TEST_POLICY)
+        .await
+        .unwrap();
     let models = Arc::new(ModelRegistry::standard());
     let pool = (slots > 0).then(|| {
         let mut c = WorkerConfig::new(slots, TEST_POLICY.lease);
@@ -92,8 +94,14 @@ async fn bombs_are_refused_at_submission_naming_the_field() {
     let srv = start(0, CostLimits::default(), Security::default()).await;
     let c = reqwest::Client::new();
     let bombs = [
-        (json!({"model": "cel", "tank": {"mesh_size": 0.00025}}), "scenario.tank.mesh_size"),
-        (json!({"model": "cel", "tank": {"mesh_size": 1e-4}}), "scenario.tank.mesh_size"),
+        (
+            json!({"model": "cel", "tank": {"mesh_size": 0.00025}}),
+            "scenario.tank.mesh_size",
+        ),
+        (
+            json!({"model": "cel", "tank": {"mesh_size": 1e-4}}),
+            "scenario.tank.mesh_size",
+        ),
         (
             json!({"model": "rom", "duration": 10.0, "outputs": {"sample_interval": 1e-7}}),
             "scenario.outputs.sample_interval",
@@ -210,7 +218,10 @@ async fn the_token_is_required_when_set_and_refused_when_wrong() {
         .await
         .unwrap();
     assert_eq!(r.status(), 200);
-    assert_eq!(c.get(format!("{}/healthz", srv.url)).send().await.unwrap().status(), 200);
+    assert_eq!(
+        c.get(format!("{}/healthz", srv.url)).send().await.unwrap().status(),
+        200
+    );
     // A page: the login form without the cookie; ?token= sets it and redirects.
     let r = c.get(format!("{}/", srv.url)).send().await.unwrap();
     assert_eq!(r.status(), 401);
@@ -219,7 +230,10 @@ async fn the_token_is_required_when_set_and_refused_when_wrong() {
     assert_eq!(r.status(), 303);
     assert_eq!(r.headers()["location"], "/");
     let cookie = r.headers()["set-cookie"].to_str().unwrap().to_owned();
-    assert!(cookie.contains("HttpOnly") && cookie.contains("SameSite=Strict"), "{cookie}");
+    assert!(
+        cookie.contains("HttpOnly") && cookie.contains("SameSite=Strict"),
+        "{cookie}"
+    );
     let pair = cookie.split(';').next().unwrap().to_owned();
     let r = c
         .get(format!("{}/", srv.url))
@@ -238,7 +252,11 @@ async fn the_token_is_required_when_set_and_refused_when_wrong() {
         .unwrap();
     assert_eq!(r.status(), 303);
     assert_eq!(r.headers()["location"], "/sweeps/1");
-    let r = c.get(format!("{}/?token=nope-nope-nope-nope", srv.url)).send().await.unwrap();
+    let r = c
+        .get(format!("{}/?token=nope-nope-nope-nope", srv.url))
+        .send()
+        .await
+        .unwrap();
     assert_eq!(r.status(), 401);
     srv.stop().await;
 }
@@ -295,7 +313,12 @@ async fn cross_origin_content_type_and_host_are_refused_and_errors_are_json() {
         .await
         .unwrap();
     assert_eq!(r.status(), 201);
-    assert!(r.headers()["content-security-policy"].to_str().unwrap().contains("frame-ancestors 'none'"));
+    assert!(
+        r.headers()["content-security-policy"]
+            .to_str()
+            .unwrap()
+            .contains("frame-ancestors 'none'")
+    );
     assert_eq!(r.headers()["x-content-type-options"], "nosniff");
     // A foreign Host (DNS rebinding).
     let r = c
@@ -313,9 +336,18 @@ async fn cross_origin_content_type_and_host_are_refused_and_errors_are_json() {
         (reqwest::Method::GET, "/api/sweeps/1/cancel", 405),
         (reqwest::Method::GET, "/api/nothing-here", 404),
     ] {
-        let r = c.request(method.clone(), format!("{}{path}", srv.url)).send().await.unwrap();
+        let r = c
+            .request(method.clone(), format!("{}{path}", srv.url))
+            .send()
+            .await
+            .unwrap();
         assert_eq!(r.status().as_u16(), status, "{method} {path}");
-        assert!(r.headers()["content-type"].to_str().unwrap().starts_with("application/json"));
+        assert!(
+            r.headers()["content-type"]
+                .to_str()
+                .unwrap()
+                .starts_with("application/json")
+        );
         let body: Value = r.json().await.unwrap();
         assert_eq!(body["error"]["status"], status, "{body}");
         assert!(!body["error"]["message"].as_str().unwrap().is_empty());
@@ -352,7 +384,13 @@ async fn idempotency_duplicate_keys_names_bounds_and_cancelling_a_finished_sweep
         let c = c.clone();
         let url = url.clone();
         async move {
-            let r = c.post(&url).header("idempotency-key", key).json(&body).send().await.unwrap();
+            let r = c
+                .post(&url)
+                .header("idempotency-key", key)
+                .json(&body)
+                .send()
+                .await
+                .unwrap();
             (r.status().as_u16(), r.json::<Value>().await.unwrap())
         }
     };
@@ -362,7 +400,11 @@ async fn idempotency_duplicate_keys_names_bounds_and_cancelling_a_finished_sweep
     assert_eq!(a["id"], b["id"]);
     assert_eq!(b["replayed"], true);
     assert_eq!(srv.store.list_sweeps().await.unwrap().len(), 1);
-    let (s3, e) = send("key-1", json!({"name": "other", "scenario": {"model": "synthetic"}, "cases": [{"v0": 11.0, "beta": 20.0}]})).await;
+    let (s3, e) = send(
+        "key-1",
+        json!({"name": "other", "scenario": {"model": "synthetic"}, "cases": [{"v0": 11.0, "beta": 20.0}]}),
+    )
+    .await;
     assert_eq!(s3, 422, "{e}");
     assert_eq!(e["error"]["field"], "idempotency-key");
 
@@ -380,14 +422,18 @@ async fn idempotency_duplicate_keys_names_bounds_and_cancelling_a_finished_sweep
             (r.status().as_u16(), r.json::<Value>().await.unwrap())
         }
     };
-    let (s, e) = raw(r#"{"name": "a", "name": "b", "scenario": {"model": "synthetic"}, "cases": [{"v0": 10, "beta": 20}]}"#).await;
+    let (s, e) =
+        raw(r#"{"name": "a", "name": "b", "scenario": {"model": "synthetic"}, "cases": [{"v0": 10, "beta": 20}]}"#)
+            .await;
     assert_eq!((s, e["error"]["field"].as_str()), (400, Some("name")), "{e}");
     assert!(e["error"]["message"].as_str().unwrap().contains("duplicate key"));
     let (s, e) = raw(r#"{"name": "x", "scenario": {"model": "synthetic"}, "cases": [{"v0": NaN, "beta": 20}]}"#).await;
     assert_eq!((s, e["error"]["field"].as_str()), (422, Some("cases[0].v0")), "{e}");
-    let (s, e) = raw(r#"{"name": "x", "scenario": {"model": "synthetic"}, "cases": [{"v0": 5e-324, "beta": 20}]}"#).await;
+    let (s, e) =
+        raw(r#"{"name": "x", "scenario": {"model": "synthetic"}, "cases": [{"v0": 5e-324, "beta": 20}]}"#).await;
     assert_eq!((s, e["error"]["field"].as_str()), (422, Some("cases[0].v0")), "{e}");
-    let (s, e) = raw(r#"{"name": "x", "scenario": {"model": "synthetic"}, "cases": [{"v0": 1e308, "beta": 20}]}"#).await;
+    let (s, e) =
+        raw(r#"{"name": "x", "scenario": {"model": "synthetic"}, "cases": [{"v0": 1e308, "beta": 20}]}"#).await;
     assert_eq!(s, 422);
     let msg = e["error"]["message"].as_str().unwrap();
     assert!(msg.contains("1e308") && msg.len() < 200, "{msg}");

@@ -20,8 +20,7 @@ use ricochet_service::worker::{WorkerConfig, WorkerPool};
 const TOKEN: &str = "schemathesis-token-0123456789";
 
 fn schemathesis() -> Option<std::path::PathBuf> {
-    std::env::var_os("PATH")
-        .and_then(|paths| std::env::split_paths(&paths).map(|p| p.join("st")).find(|p| p.exists()))
+    std::env::var_os("PATH").and_then(|paths| std::env::split_paths(&paths).map(|p| p.join("st")).find(|p| p.exists()))
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -35,7 +34,9 @@ async fn schemathesis_finds_nothing_and_submissions_complete() {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
-    let store = SqliteStore::open(&sqlite_url(dir.path(), "q.db"), TEST_POLICY).await.unwrap();
+    let store = SqliteStore::open(&sqlite_url(dir.path(), "q.db"), TEST_POLICY)
+        .await
+        .unwrap();
     let mut models = ModelRegistry::empty();
     models.register(Arc::new(ricochet_service::synthetic::SyntheticModel));
     models.register(Arc::new(ricochet_service::solver_model::SolverModel::new(
@@ -73,7 +74,13 @@ async fn schemathesis_finds_nothing_and_submissions_complete() {
                 .args(["run", &format!("{base}/api/openapi.json")])
                 .args(["--checks", "all", "--phases", "examples,coverage,fuzzing,stateful"])
                 .args(["--seed", "20261221", "--max-examples", "30", "--workers", "2"])
-                .args(["--generation-deterministic", "--max-time", "100", "--request-timeout", "20"])
+                .args([
+                    "--generation-deterministic",
+                    "--max-time",
+                    "100",
+                    "--request-timeout",
+                    "20",
+                ])
                 .args(["-H", &format!("Authorization: Bearer {TOKEN}")])
                 .arg("--report-dir")
                 .arg(&report)

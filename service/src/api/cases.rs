@@ -161,7 +161,9 @@ pub async fn list_cases<S: Store>(
     let end = limit.map_or(all.len(), |n| (start + n).min(all.len()));
     if csv {
         // Streamed in chunks of rows: the text of a large sweep is never held whole.
-        let chunks = (start..end).step_by(CSV_CHUNK).map(move |i| (i, (i + CSV_CHUNK).min(end)));
+        let chunks = (start..end)
+            .step_by(CSV_CHUNK)
+            .map(move |i| (i, (i + CSV_CHUNK).min(end)));
         let header = std::iter::once(Ok::<_, std::convert::Infallible>(csv_rows(&[], true)));
         let body = header.chain(chunks.map(move |(a, b)| Ok(csv_rows(&all[a..b], false))));
         Ok((

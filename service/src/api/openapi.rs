@@ -76,7 +76,10 @@ impl utoipa::Modify for CommonAnswers {
             RefOr::T(
                 ResponseBuilder::new()
                     .description(what)
-                    .content("application/json", Content::new(Some(Ref::from_schema_name("ErrorBody"))))
+                    .content(
+                        "application/json",
+                        Content::new(Some(Ref::from_schema_name("ErrorBody"))),
+                    )
                     .build(),
             )
         };
@@ -101,7 +104,10 @@ impl utoipa::Modify for CommonAnswers {
                 let mut add = |code: &str, what: &str| {
                     r.entry(code.to_owned()).or_insert_with(|| error(what));
                 };
-                add("403", "Refused: a foreign Origin or a Host name this server does not answer to");
+                add(
+                    "403",
+                    "Refused: a foreign Origin or a Host name this server does not answer to",
+                );
                 add("405", "The route does not take this method");
                 if api {
                     add("401", "The server has a token and the request did not carry it");

@@ -147,7 +147,9 @@ fn cookie_token(h: &HeaderMap) -> Option<String> {
 }
 
 fn bearer(h: &HeaderMap) -> Option<&str> {
-    header_str(h, &header::AUTHORIZATION)?.strip_prefix("Bearer ").map(str::trim)
+    header_str(h, &header::AUTHORIZATION)?
+        .strip_prefix("Bearer ")
+        .map(str::trim)
 }
 
 /// Percent-decodes a query or form value (`+` as space).
@@ -195,7 +197,11 @@ fn html_escape(s: &str) -> String {
 }
 
 fn login_page(next: &str, failed: bool) -> Response {
-    let note = if failed { "<p>That token is not this server's.</p>" } else { "" };
+    let note = if failed {
+        "<p>That token is not this server's.</p>"
+    } else {
+        ""
+    };
     let body = format!(
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Ricochet: sign in</title></head>\
 <body><h1>Ricochet</h1><p>This server needs its access token.</p>{note}\
@@ -252,13 +258,8 @@ async fn check(sec: &Security, req: Request, next: Next) -> Response {
         return forbidden("origin", "origin: cross-site requests are refused".to_owned());
     }
     if method == Method::POST && path.starts_with("/api/") {
-        let ctype = header_str(&headers, &header::CONTENT_TYPE).map(|c| {
-            c.split(';')
-                .next()
-                .unwrap_or("")
-                .trim()
-                .to_ascii_lowercase()
-        });
+        let ctype = header_str(&headers, &header::CONTENT_TYPE)
+            .map(|c| c.split(';').next().unwrap_or("").trim().to_ascii_lowercase());
         let declared_empty = header_str(&headers, &header::CONTENT_LENGTH).is_some_and(|n| n.trim() == "0");
         let bodiless_action = path.ends_with("/cancel") || path.ends_with("/retry");
         let toml_ok = path == "/api/sweeps";
@@ -344,7 +345,9 @@ async fn login(sec: &Security, req: Request) -> Response {
             login_page(&safe_next(next), false)
         }
         Method::POST => {
-            let ctype = header_str(req.headers(), &header::CONTENT_TYPE).unwrap_or("").to_owned();
+            let ctype = header_str(req.headers(), &header::CONTENT_TYPE)
+                .unwrap_or("")
+                .to_owned();
             if !ctype.starts_with("application/x-www-form-urlencoded") {
                 return ApiError::new(
                     StatusCode::UNSUPPORTED_MEDIA_TYPE,
@@ -381,7 +384,9 @@ async fn login(sec: &Security, req: Request) -> Response {
 /// Security headers, and the JSON error body on any error answer that has another body.
 async fn finish(resp: &mut Response) {
     let status = resp.status();
-    let ctype = header_str(resp.headers(), &header::CONTENT_TYPE).unwrap_or("").to_owned();
+    let ctype = header_str(resp.headers(), &header::CONTENT_TYPE)
+        .unwrap_or("")
+        .to_owned();
     if (status.is_client_error() || status.is_server_error())
         && !ctype.starts_with("application/json")
         && !ctype.starts_with("text/html")

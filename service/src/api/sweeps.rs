@@ -117,7 +117,13 @@ fn idempotency_key(headers: &HeaderMap) -> Result<Option<String>, ApiError> {
     let Some(v) = headers.get("idempotency-key") else {
         return Ok(None);
     };
-    let bad = |why: &str| ApiError::new(StatusCode::BAD_REQUEST, Some("idempotency-key"), format!("idempotency-key: {why}"));
+    let bad = |why: &str| {
+        ApiError::new(
+            StatusCode::BAD_REQUEST,
+            Some("idempotency-key"),
+            format!("idempotency-key: {why}"),
+        )
+    };
     let s = v.to_str().map_err(|_| bad("must be printable ASCII"))?.trim();
     if s.is_empty() || s.len() > MAX_IDEMPOTENCY_KEY || !s.bytes().all(|b| b.is_ascii_graphic()) {
         return Err(bad("must be 1 to 200 printable ASCII characters without spaces"));

@@ -3,9 +3,9 @@
 use std::time::Duration;
 
 use clap::Args;
-use ricochet_solver::cost::CostLimits;
 use ricochet_service::lease::QueuePolicy;
 use ricochet_service::store::AnyStore;
+use ricochet_solver::cost::CostLimits;
 
 /// The default database: an SQLite file in the working directory.
 pub const DEFAULT_DATABASE_URL: &str = "sqlite://ricochet.db";
@@ -89,10 +89,7 @@ impl LimitArgs {
             l.max_memory = mb.saturating_mul(1_000_000);
         }
         anyhow::ensure!(self.max_case_steps >= 1, "--max-case-steps: must be at least 1");
-        anyhow::ensure!(
-            self.max_series_samples >= 2,
-            "--max-series-samples: must be at least 2"
-        );
+        anyhow::ensure!(self.max_series_samples >= 2, "--max-series-samples: must be at least 2");
         l.max_steps = self.max_case_steps;
         l.max_series_samples = self.max_series_samples;
         Ok(l)

@@ -72,7 +72,11 @@ pub fn run(args: SubmitArgs) -> anyhow::Result<()> {
         let id = v["id"].as_i64().context("the server's answer has no sweep id")?;
         println!(
             "{} sweep {id} ({}): {} cases, {} reused; {base}/sweeps/{id}",
-            if v["replayed"] == true { "found already submitted" } else { "submitted" },
+            if v["replayed"] == true {
+                "found already submitted"
+            } else {
+                "submitted"
+            },
             v["name"].as_str().unwrap_or(""),
             v["cases"],
             v["reused"]

@@ -44,8 +44,8 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         cost: args.limits.limits(slots)?,
         ..Limits::default()
     };
-    let validated = sweep::validate(&value, &models, &limits)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", args.file.display()))?;
+    let validated =
+        sweep::validate(&value, &models, &limits).map_err(|e| anyhow::anyhow!("{}: {e}", args.file.display()))?;
     common::runtime()?.block_on(async move {
         let store = common::open_store(&args.database_url, args.queue.policy()?, 16).await?;
         let created = store.create_sweep(&validated, store.now_ms()).await?;

@@ -209,10 +209,11 @@ impl Store for SqliteStore {
                 if stored != spec {
                     return Err(StoreError::KeyReused { key: key.clone(), id });
                 }
-                let counts = sqlx::query("SELECT COUNT(*) AS n, COALESCE(SUM(reused), 0) AS r FROM cases WHERE sweep_id = ?")
-                    .bind(id)
-                    .fetch_one(&mut *tx)
-                    .await?;
+                let counts =
+                    sqlx::query("SELECT COUNT(*) AS n, COALESCE(SUM(reused), 0) AS r FROM cases WHERE sweep_id = ?")
+                        .bind(id)
+                        .fetch_one(&mut *tx)
+                        .await?;
                 tx.commit().await?;
                 return Ok(SweepCreated {
                     id,
