@@ -56,6 +56,8 @@ use crate::store::{StateCounts, Store};
         crate::store::WorkerInfo,
         crate::store::RunningCase,
         Health,
+        super::cases::CasesFormat,
+        super::phase_map::MapFormat,
     )),
     modifiers(&CommonAnswers)
 )]

@@ -257,11 +257,12 @@ async fn check(sec: &Security, req: Request, next: Next) -> Response {
     if unsafe_method && header_str(&headers, &header::HeaderName::from_static("sec-fetch-site")) == Some("cross-site") {
         return forbidden("origin", "origin: cross-site requests are refused".to_owned());
     }
-    if method == Method::POST && path.starts_with("/api/") {
+    let bodiless_action = path.starts_with("/api/sweeps/") && (path.ends_with("/cancel") || path.ends_with("/retry"));
+    // Only the routes that take a POST; any other answers 405 from the router.
+    if method == Method::POST && (path == "/api/sweeps" || bodiless_action) {
         let ctype = header_str(&headers, &header::CONTENT_TYPE)
             .map(|c| c.split(';').next().unwrap_or("").trim().to_ascii_lowercase());
         let declared_empty = header_str(&headers, &header::CONTENT_LENGTH).is_some_and(|n| n.trim() == "0");
-        let bodiless_action = path.ends_with("/cancel") || path.ends_with("/retry");
         let toml_ok = path == "/api/sweeps";
         let ok = match ctype.as_deref() {
             Some("application/json") => true,
