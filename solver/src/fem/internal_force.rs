@@ -29,8 +29,34 @@ use rayon::prelude::*;
 use super::distortion::add_distortion_forces;
 use super::element::{ElementGeometry, deformation_gradient};
 use super::hourglass::add_hourglass_forces;
-use crate::material::{PronyStepCoefficients, ViscoHyperelastic};
+use crate::material::{Elastomer, PronyStepCoefficients};
 use crate::mesh::quality::corner_jacobians;
+
+/// One material layer of a solid: the material, this step's Prony coefficients and the
+/// moduli the kernel reads.
+#[derive(Debug, Clone)]
+pub(crate) struct Layer {
+    pub material: Elastomer,
+    pub coefficients: PronyStepCoefficients,
+    /// K + 4/3 G0 (Pa).
+    pub wave_modulus: f64,
+    /// Bulk modulus K (Pa), also the distortion control's stiffness.
+    pub bulk_modulus: f64,
+}
+
+impl Layer {
+    pub(crate) fn new(material: Elastomer) -> Self {
+        let model = &material.model;
+        let k = model.bulk_modulus();
+        let g0 = model.instantaneous_shear_modulus();
+        Self {
+            coefficients: model.prony.step_coefficients(0.0),
+            wave_modulus: k + 4.0 / 3.0 * g0,
+            bulk_modulus: k,
+            material,
+        }
+    }
+}
 
 /// Elements per parallel chunk.
 pub(crate) const CHUNK: usize = 64;
@@ -86,21 +112,16 @@ impl ElementBuffers {
 pub(crate) struct ElementKernel<'a> {
     pub geometry: &'a ElementGeometry,
     pub elements: &'a [[usize; 8]],
-    pub model: &'a ViscoHyperelastic,
-    pub coefficients: &'a PronyStepCoefficients,
+    /// The material layers, and the layer of each element.
+    pub layers: &'a [Layer],
+    pub element_layer: &'a [u8],
     /// Hourglass stiffness per element (N/m).
     pub hourglass_stiffness: &'a [f64],
-    /// Reference density (kg/m^3).
-    pub density: f64,
-    /// K + 4/3 G0 (Pa).
-    pub wave_modulus: f64,
     pub check_corners: bool,
     /// The selective-reduced (mean-dilatation, 2 x 2 x 2) element instead of the one-point one.
     pub selective_reduced: bool,
     /// Distortion control threshold r0, if on.
     pub distortion_threshold: Option<f64>,
-    /// Bulk modulus K (Pa), the distortion control's stiffness.
-    pub bulk_modulus: f64,
 }
 
 #[inline]
@@ -124,7 +145,7 @@ fn store_voigt(out: &mut [f64], tau: &Matrix3<f64>) {
 
 impl ElementKernel<'_> {
     /// Evaluates every element at the current positions `x, y, z` (m) into `buf`, advancing
-    /// the Prony variables with `self.coefficients`.
+    /// the Prony variables with each layer's coefficients.
     pub(crate) fn evaluate(&self, x: &[f64], y: &[f64], z: &[f64], buf: &mut ElementBuffers) {
         let sl = buf.state_len;
         buf.force
@@ -193,6 +214,9 @@ impl ElementKernel<'_> {
         state: &mut [f64],
     ) {
         let g = self.geometry;
+        let layer = &self.layers[self.element_layer[e] as usize];
+        let model = &layer.material.model;
+        let state = &mut state[..model.state_len()];
         let xs = self.node_coordinates(e, x, y, z);
         let b0 = &g.b0[24 * e..24 * e + 24];
         let f = deformation_gradient(&xs, b0);
@@ -210,7 +234,7 @@ impl ElementKernel<'_> {
             force.fill(0.0);
             return;
         }
-        let tau = self.model.kirchhoff_update(&f, self.coefficients, state);
+        let tau = model.kirchhoff_update(&f, &layer.coefficients, state);
         let f_inv = f.try_inverse().unwrap_or_else(Matrix3::zeros);
         let p = tau * f_inv.transpose();
         let v0 = g.volume[e];
@@ -225,7 +249,7 @@ impl ElementKernel<'_> {
         let mut k_dc = 0.0;
         if let Some(r0) = self.distortion_threshold {
             let cj0 = &g.corner_jacobian[8 * e..8 * e + 8];
-            let (e_dc, kd) = add_distortion_forces(&xs, &corner_ratio, cj0, v0 * self.bulk_modulus / 8.0, r0, force);
+            let (e_dc, kd) = add_distortion_forces(&xs, &corner_ratio, cj0, v0 * layer.bulk_modulus / 8.0, r0, force);
             e_hg += e_dc;
             k_dc = kd;
         }
@@ -240,7 +264,7 @@ impl ElementKernel<'_> {
             }
         }
         store_voigt(&mut history[18..24], &tau);
-        scalars[S_STORED] = v0 * self.model.stored_energy(&f, state);
+        scalars[S_STORED] = v0 * model.stored_energy(&f, state);
         scalars[S_HOURGLASS] = e_hg;
         scalars[S_WORK] += dw;
         // Stable-step bound: sum_a |F^-T b0_a|^2 = tr(C^-1 M0).
@@ -248,8 +272,8 @@ impl ElementKernel<'_> {
         let m0 = Matrix3::new(m[0], m[5], m[4], m[5], m[1], m[3], m[4], m[3], m[2]);
         let c_inv = f_inv * f_inv.transpose();
         let grad2 = frobenius(&c_inv, &m0);
-        let stiffness = v0 * self.wave_modulus * j.max(1.0).powi(2) * grad2 + k * g.hourglass_gram_max[e] + k_dc;
-        scalars[S_OMEGA2] = stiffness / (self.density * g.min_nodal_volume[e]);
+        let stiffness = v0 * layer.wave_modulus * j.max(1.0).powi(2) * grad2 + k * g.hourglass_gram_max[e] + k_dc;
+        scalars[S_OMEGA2] = stiffness / (layer.material.density * g.min_nodal_volume[e]);
     }
 
     /// The selective-reduced element ([`super::formulation`]): deviatoric response at the 8
@@ -267,6 +291,9 @@ impl ElementKernel<'_> {
         state: &mut [f64],
     ) {
         let g = self.geometry;
+        let layer = &self.layers[self.element_layer[e] as usize];
+        let model = &layer.material.model;
+        let state = &mut state[..8 * model.state_len()];
         let xs = self.node_coordinates(e, x, y, z);
         let grads = &g.point_gradients[192 * e..192 * e + 192];
         let vols = &g.point_volume[8 * e..8 * e + 8];
@@ -295,7 +322,7 @@ impl ElementKernel<'_> {
             force.fill(0.0);
             return;
         }
-        let kb = self.bulk_modulus;
+        let kb = layer.bulk_modulus;
         // Kirchhoff pressure of the mean dilatation, J U'(J) with U = K/2 (J - 1)^2.
         let tau_vol_bar = kb * j_bar * (j_bar - 1.0);
         let sl = state.len() / 8;
@@ -309,9 +336,9 @@ impl ElementKernel<'_> {
             // The law's volumetric part at the point is replaced by the mean one, scaled by
             // J_g / J_bar so that sum_g V0_g tau_vol F^-T B = U'(J_bar) dv/dx.
             let tau_vol_point = kb * jp * (jp - 1.0);
-            let tau = self.model.kirchhoff_update(f, self.coefficients, st)
+            let tau = model.kirchhoff_update(f, &layer.coefficients, st)
                 + Matrix3::identity() * (jp / j_bar * tau_vol_bar - tau_vol_point);
-            stored += vols[p] * (self.model.stored_energy(f, st) - 0.5 * kb * (jp - 1.0) * (jp - 1.0));
+            stored += vols[p] * (model.stored_energy(f, st) - 0.5 * kb * (jp - 1.0) * (jp - 1.0));
             let f_inv_t = f.try_inverse().unwrap_or_else(Matrix3::zeros).transpose();
             let b = &grads[24 * p..24 * p + 24];
             let mut grad2 = 0.0;
@@ -326,7 +353,7 @@ impl ElementKernel<'_> {
             // 2 |dev tau|: the stiffening of the isochoric tangent and the geometric
             // stiffness at large stretch (both of order |dev tau| for the hyperelastic laws).
             let dev_norm = (tau - Matrix3::identity() * (tau.trace() / 3.0)).norm();
-            stiffness += vols[p] * (self.wave_modulus * jp.max(1.0).powi(2) + 2.0 * dev_norm) * grad2;
+            stiffness += vols[p] * (layer.wave_modulus * jp.max(1.0).powi(2) + 2.0 * dev_norm) * grad2;
             tau_mean += tau * (vols[p] / v0);
         }
         // Stress work -1/2 (f_prev + f) . (x - x_prev), then the new history.
@@ -357,7 +384,7 @@ impl ElementKernel<'_> {
         scalars[S_STORED] = stored;
         scalars[S_HOURGLASS] = e_dc;
         scalars[S_WORK] += dw;
-        scalars[S_OMEGA2] = stiffness / (self.density * g.min_nodal_volume[e]);
+        scalars[S_OMEGA2] = stiffness / (layer.material.density * g.min_nodal_volume[e]);
     }
 }
 

@@ -16,3 +16,22 @@ pub fn lumped_masses(nodes: usize, elements: &[[usize; 8]], geometry: &ElementGe
     }
     m
 }
+
+/// Lumped nodal masses (kg) of a solid of several layers: element e has the density
+/// `densities[element_layer[e]]` (kg/m^3). Equal to [`lumped_masses`] for one layer.
+pub fn lumped_masses_layered(
+    nodes: usize,
+    elements: &[[usize; 8]],
+    geometry: &ElementGeometry,
+    densities: &[f64],
+    element_layer: &[u8],
+) -> Vec<f64> {
+    let mut m = vec![0.0; nodes];
+    for (e, conn) in elements.iter().enumerate() {
+        let density = densities[element_layer[e] as usize];
+        for (a, &n) in conn.iter().enumerate() {
+            m[n] += density * geometry.nodal_volume[8 * e + a];
+        }
+    }
+    m
+}

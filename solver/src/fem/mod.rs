@@ -33,6 +33,7 @@
 //! so results are identical for any thread count; `step` does not allocate.
 mod body;
 mod body_metrics;
+pub mod cavity;
 pub mod distortion;
 pub mod element;
 mod error;
@@ -48,6 +49,7 @@ mod solid;
 
 pub use body::{Body, LagrangianBody};
 pub use body_metrics::BodyMetrics;
+pub use cavity::CavityGas;
 pub use distortion::DistortionControl;
 pub use element::ElementGeometry;
 pub use error::FemError;

@@ -29,15 +29,17 @@ use super::element::ElementGeometry;
 use super::error::{FemError, require_positive};
 use super::formulation::ElementFormulation;
 use super::hourglass::HourglassControl;
+use super::cavity::CavityGas;
 use super::internal_force::{
-    ElementBuffers, ElementKernel, NodeAdjacency, S_HOURGLASS, S_JACOBIAN, S_OMEGA2, S_STORED, S_WORK, SCALARS,
+    ElementBuffers, ElementKernel, Layer, NodeAdjacency, S_HOURGLASS, S_JACOBIAN, S_OMEGA2, S_STORED, S_WORK, SCALARS,
 };
 use super::ledger::EnergyLedger;
-use super::mass::lumped_masses;
+use super::mass::lumped_masses_layered;
 use super::nodal::{Nodal, NodalMut};
 use super::prony_step::refresh_step_coefficients;
+use crate::mesh::ball::add_cavity_pressure_forces;
 use super::{BodyMetrics, STANDARD_GRAVITY};
-use crate::material::{Elastomer, PronyStepCoefficients, poisson_from_moduli};
+use crate::material::{Elastomer, poisson_from_moduli};
 use crate::mesh::{HexMesh, Symmetry};
 
 /// Options of a deformable solid.
@@ -91,6 +93,10 @@ impl SolidOptions {
 pub struct Solid {
     mesh: HexMesh,
     material: Elastomer,
+    layers: Vec<Layer>,
+    element_layer: Vec<u8>,
+    cavity: Option<CavityGas>,
+    cavity_energy: f64,
     options: SolidOptions,
     hourglass: HourglassControl,
     geometry: ElementGeometry,
@@ -111,8 +117,6 @@ pub struct Solid {
     ey: Vec<f64>,
     ez: Vec<f64>,
     elements: ElementBuffers,
-    coefficients: PronyStepCoefficients,
-    wave_modulus: f64,
     time: f64,
     previous_dt: Option<f64>,
     stable_dt: f64,
@@ -127,7 +131,55 @@ impl Solid {
     /// Builds the solid on `mesh` (reference configuration, m) with `material`, at rest and
     /// stress-free.
     pub fn new(mesh: HexMesh, material: Elastomer, options: SolidOptions) -> Result<Self, FemError> {
-        material.validate()?;
+        let layer = vec![0; mesh.element_count()];
+        Self::layered(mesh, vec![material], layer, None, options)
+    }
+
+    /// Builds a solid of several material layers: element e is made of
+    /// `materials[element_layer[e]]`. With `cavity`, the gas in the mesh's cavity
+    /// ([`HexMesh::cavity_faces`]) pushes on the cavity wall ([`CavityGas`]). One layer and
+    /// no cavity is exactly [`Solid::new`].
+    pub fn layered(
+        mesh: HexMesh,
+        materials: Vec<Elastomer>,
+        element_layer: Vec<u8>,
+        cavity: Option<CavityGas>,
+        options: SolidOptions,
+    ) -> Result<Self, FemError> {
+        if materials.is_empty() {
+            return Err(FemError::InvalidParameter {
+                field: "materials",
+                value: 0.0,
+                reason: "at least one material is needed",
+            });
+        }
+        for m in &materials {
+            m.validate()?;
+        }
+        if element_layer.len() != mesh.element_count() {
+            return Err(FemError::InvalidParameter {
+                field: "element_layer",
+                value: element_layer.len() as f64,
+                reason: "must name one layer per element",
+            });
+        }
+        if let Some(&bad) = element_layer.iter().find(|&&l| l as usize >= materials.len()) {
+            return Err(FemError::InvalidParameter {
+                field: "element_layer",
+                value: f64::from(bad),
+                reason: "names a layer without a material",
+            });
+        }
+        if let Some(gas) = &cavity {
+            gas.validate()?;
+            if mesh.cavity_faces.is_empty() {
+                return Err(FemError::InvalidParameter {
+                    field: "cavity",
+                    value: 0.0,
+                    reason: "the mesh has no cavity faces",
+                });
+            }
+        }
         require_positive("time_step_safety", options.time_step_safety)?;
         if options.time_step_safety > 1.0 {
             return Err(FemError::InvalidParameter {
@@ -155,9 +207,6 @@ impl Solid {
                 reason: "the mesh has no elements",
             });
         }
-        let model = &material.model;
-        let g0 = model.instantaneous_shear_modulus();
-        let k = model.bulk_modulus();
         if let Some(d) = options.distortion
             && !(d.threshold > 0.0 && d.threshold <= 1.0)
         {
@@ -167,9 +216,20 @@ impl Solid {
                 reason: "must lie in (0, 1]",
             });
         }
-        let hourglass = options
-            .hourglass
-            .unwrap_or_else(|| HourglassControl::exact_bending(poisson_from_moduli(k, g0)));
+        let layers: Vec<Layer> = materials.into_iter().map(Layer::new).collect();
+        let controls: Vec<HourglassControl> = layers
+            .iter()
+            .map(|l| {
+                let model = &l.material.model;
+                options.hourglass.unwrap_or_else(|| {
+                    HourglassControl::exact_bending(poisson_from_moduli(
+                        model.bulk_modulus(),
+                        model.instantaneous_shear_modulus(),
+                    ))
+                })
+            })
+            .collect();
+        let hourglass = controls[0];
         if !(hourglass.coefficient.is_finite() && hourglass.coefficient >= 0.0) {
             return Err(FemError::InvalidParameter {
                 field: "hourglass.coefficient",
@@ -179,20 +239,25 @@ impl Solid {
         }
         let geometry = ElementGeometry::new(&mesh);
         let hourglass_stiffness = (0..mesh.element_count())
-            .map(|e| hourglass.stiffness(g0, geometry.volume[e], geometry.gradient_norm2(e)))
+            .map(|e| {
+                let l = element_layer[e] as usize;
+                let g0 = layers[l].material.model.instantaneous_shear_modulus();
+                controls[l].stiffness(g0, geometry.volume[e], geometry.gradient_norm2(e))
+            })
             .collect();
         let n = mesh.node_count();
         let adjacency = NodeAdjacency::new(n, &mesh.elements);
-        let mass = lumped_masses(n, &mesh.elements, &geometry, material.density);
+        let densities: Vec<f64> = layers.iter().map(|l| l.material.density).collect();
+        let mass = lumped_masses_layered(n, &mesh.elements, &geometry, &densities, &element_layer);
         let mut constrained_z = vec![false; n];
         if mesh.symmetry == Symmetry::PlaneZ {
             for &a in &mesh.symmetry_nodes {
                 constrained_z[a] = true;
             }
         }
-        let elements = ElementBuffers::new(mesh.element_count(), model.state_len() * options.formulation.points());
-        let coefficients = model.prony.step_coefficients(0.0);
-        let wave_modulus = k + 4.0 / 3.0 * g0;
+        let state_len = layers.iter().map(|l| l.material.model.state_len()).max().unwrap_or(0);
+        let elements = ElementBuffers::new(mesh.element_count(), state_len * options.formulation.points());
+        let cavity = cavity.map(|g| g.at_volume(crate::mesh::ball::cavity_volume(&mesh.x, &mesh.y, &mesh.z, &mesh.cavity_faces)));
         let mut solid = Self {
             x: mesh.x.clone(),
             y: mesh.y.clone(),
@@ -207,7 +272,11 @@ impl Solid {
             ey: vec![0.0; n],
             ez: vec![0.0; n],
             mesh,
-            material,
+            material: layers[0].material.clone(),
+            layers,
+            element_layer,
+            cavity,
+            cavity_energy: 0.0,
             options,
             hourglass,
             geometry,
@@ -216,8 +285,6 @@ impl Solid {
             mass,
             constrained_z,
             elements,
-            coefficients,
-            wave_modulus,
             time: 0.0,
             previous_dt: None,
             stable_dt: 0.0,
@@ -236,9 +303,24 @@ impl Solid {
         &self.mesh
     }
 
-    /// The material.
+    /// The material (of the outer layer, layer 0, when there are several).
     pub fn material(&self) -> &Elastomer {
         &self.material
+    }
+
+    /// The material of every layer.
+    pub fn layer_materials(&self) -> impl Iterator<Item = &Elastomer> {
+        self.layers.iter().map(|l| &l.material)
+    }
+
+    /// The layer of each element.
+    pub fn element_layers(&self) -> &[u8] {
+        &self.element_layer
+    }
+
+    /// The cavity gas, if any, with its state at the last evaluation.
+    pub fn cavity(&self) -> Option<&CavityGas> {
+        self.cavity.as_ref()
     }
 
     /// The options.
@@ -432,23 +514,39 @@ impl Solid {
                 quantity: "position",
             });
         }
-        refresh_step_coefficients(&self.material.model.prony, elapsed, &mut self.coefficients);
+        for layer in &mut self.layers {
+            refresh_step_coefficients(&layer.material.model.prony, elapsed, &mut layer.coefficients);
+        }
         let kernel = ElementKernel {
             geometry: &self.geometry,
             elements: &self.mesh.elements,
-            model: &self.material.model,
-            coefficients: &self.coefficients,
+            layers: &self.layers,
+            element_layer: &self.element_layer,
             hourglass_stiffness: &self.hourglass_stiffness,
-            density: self.material.density,
-            wave_modulus: self.wave_modulus,
             check_corners: self.options.check_corner_jacobians,
             selective_reduced: self.options.formulation == ElementFormulation::SelectiveReduced,
             distortion_threshold: self.options.distortion.map(|d| d.threshold),
-            bulk_modulus: self.material.model.bulk_modulus(),
         };
         kernel.evaluate(&self.x, &self.y, &self.z, &mut self.elements);
         self.adjacency
             .gather(&self.elements.force, &mut self.fx, &mut self.fy, &mut self.fz);
+        if let Some(gas) = &mut self.cavity {
+            let faces = &self.mesh.cavity_faces;
+            let volume = crate::mesh::ball::cavity_volume(&self.x, &self.y, &self.z, faces);
+            if !(volume.is_finite() && volume > 0.0) {
+                return Err(FemError::InvalidParameter {
+                    field: "cavity volume",
+                    value: volume,
+                    reason: "the cavity has collapsed",
+                });
+            }
+            gas.update(volume);
+            self.cavity_energy = gas.energy();
+            let gauge = gas.gauge_pressure();
+            add_cavity_pressure_forces(
+                &self.x, &self.y, &self.z, faces, gauge, &mut self.fx, &mut self.fy, &mut self.fz,
+            );
+        }
         self.positions_changed = false;
         let mut omega2_max = 0.0_f64;
         for (e, s) in self.elements.scalars.chunks_exact(SCALARS).enumerate() {
@@ -539,11 +637,16 @@ impl Solid {
         let (stored, hg, work) = self.element_energies();
         self.ledger.time = self.time;
         self.ledger.kinetic = kinetic;
-        self.ledger.strain = stored;
+        // The cavity gas's potential is stored energy of the body.
+        self.ledger.strain = if self.cavity.is_some() {
+            stored + self.cavity_energy
+        } else {
+            stored
+        };
         self.ledger.hourglass = hg;
         // An elastic law dissipates nothing by definition; the trapezoidal stress work
         // would only add its own O(dt^2) integration error here.
-        self.ledger.viscous_dissipation = if self.material.model.prony.terms.is_empty() {
+        self.ledger.viscous_dissipation = if self.layers.iter().all(|l| l.material.model.prony.terms.is_empty()) {
             0.0
         } else {
             work - stored

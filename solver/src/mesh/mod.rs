@@ -4,6 +4,8 @@
 //!   the boundary split into the coupling surface and the symmetry plane z = 0, and the node
 //!   sets on each.
 //! * [`sphere`]: the cubed-sphere (7-block O-grid) mesh of a full or half ball.
+//! * [`ball`]: solid, hollow and cored balls (the O-grid with an inner spherical surface),
+//!   each element tagged with its layer.
 //! * [`block`]: a rectangular box of hexahedra (patch and relaxation tests, simple parts).
 //! * [`quality`]: the scaled Jacobian of a hexahedron.
 //! * [`surface`]: vector area, unit normal and centroid of a bilinear quad face.
@@ -12,6 +14,7 @@
 //! in [-1, 1]^3, nodes 0..3 are the zeta = -1 face counter-clockwise seen from +zeta,
 //! (-,-,-) (+,-,-) (+,+,-) (-,+,-), and nodes 4..7 the same on zeta = +1. Every element
 //! of a [`HexMesh`] has a positive Jacobian in this order.
+pub mod ball;
 pub mod block;
 mod error;
 pub mod quality;
@@ -20,6 +23,7 @@ pub mod sphere;
 pub mod surface;
 
 pub use error::MeshError;
+pub use ball::{BallLayout, BallMesh};
 pub use quality::{MeshQuality, scaled_jacobian};
 pub use sphere::{SphereMesh, SphereMeshSpec};
 pub use surface::{QuadGeometry, quad_geometry};
@@ -99,6 +103,10 @@ pub struct HexMesh {
     pub surface_nodes: Vec<usize>,
     /// Nodes on the symmetry plane z = 0 (they carry u_z = 0), ascending.
     pub symmetry_nodes: Vec<usize>,
+    /// Boundary faces of an inner cavity (a hollow ball's inner surface), node order giving
+    /// the normal out of the solid (into the cavity); not part of `surface_faces`, so the
+    /// water never wets them. Empty for a body without a cavity.
+    pub cavity_faces: Vec<[usize; 4]>,
     /// The symmetry the mesh was built with.
     pub symmetry: Symmetry,
 }
@@ -188,8 +196,22 @@ impl HexMesh {
             symmetry_faces,
             surface_nodes,
             symmetry_nodes,
+            cavity_faces: Vec::new(),
             symmetry,
         })
+    }
+
+    /// Moves the boundary faces for which `inner(face)` holds from `surface_faces` to
+    /// `cavity_faces` and recomputes `surface_nodes` from what remains.
+    pub fn split_cavity(&mut self, inner: impl Fn(&HexMesh, &[usize; 4]) -> bool) {
+        let faces = std::mem::take(&mut self.surface_faces);
+        let (cavity, outer): (Vec<_>, Vec<_>) = faces.into_iter().partition(|f| inner(self, f));
+        self.surface_faces = outer;
+        self.cavity_faces.extend(cavity);
+        let mut nodes: Vec<usize> = self.surface_faces.iter().flatten().copied().collect();
+        nodes.sort_unstable();
+        nodes.dedup();
+        self.surface_nodes = nodes;
     }
 
     /// How many copies of the meshed part make the whole body: 2 for a half model (its
