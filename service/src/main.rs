@@ -33,6 +33,8 @@ enum Command {
     Run(cli::run::RunArgs),
     /// The reduced-order model: calibrate its closure against CEL results.
     Rom(cli::rom::RomArgs),
+    /// Follow one ball through every skip of a throw (reduced-order model).
+    Throw(cli::throw::ThrowArgs),
     /// Compare the model with measured impacts: residuals, the missing effect, the gain.
     Diagnose(cli::diagnose::DiagnoseArgs),
     /// Write synthetic measured impacts (a hidden effect or none, camera-like noise) for `diagnose`.
@@ -52,5 +54,6 @@ fn main() -> anyhow::Result<()> {
         Command::DiagnoseSynth(args) => cli::diagnose_synth::run(args),
         Command::Run(args) => cli::run::run(args),
         Command::Rom(args) => cli::rom::run(args),
+        Command::Throw(args) => cli::throw::run(args),
     }
 }

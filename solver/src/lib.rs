@@ -18,3 +18,4 @@ pub mod metrics;
 pub mod rom;
 pub mod run;
 pub mod scenario;
+pub mod throw;

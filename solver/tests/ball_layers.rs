@@ -116,9 +116,11 @@ fn exact_n2_frequency(a: f64, b: f64, material: &Elastomer) -> f64 {
         ];
         det4(m)
     };
-    // Scan up from a small fraction of cs / b for the first sign change, then bisect.
+    // Scan up from 0.3 cs / b (below the n = 2 fundamental of any wall down to t / R = 0.1,
+    // and above the spurious sign changes that round-off in the y_n columns makes at tiny
+    // omega) for the first sign change, then bisect.
     let step = 0.002 * cs / b;
-    let mut lo = step;
+    let mut lo = 0.3 * cs / b;
     let mut dlo = d(lo);
     loop {
         let hi = lo + step;
@@ -250,4 +252,190 @@ fn hollow_n2_mode_matches_the_thick_shell_solution() {
         println!("t/R {t_over_r}: exact {exact:.2} rad/s, FE {fe:.2} rad/s, error {:+.2} %", 100.0 * err);
         assert!(err.abs() < 0.03, "t/R {t_over_r}: FE {fe} vs exact {exact}");
     }
+}
+
+/// A cored ball whose core has the shell's material is the one-material solid on the same
+/// mesh to round-off (here: bit for bit), with the seed's viscoelastic material, spinning and
+/// squeezed; its mass is exact to the mesh and its centre of mass at the centre.
+#[test]
+fn cored_ball_with_one_material_is_the_solid_ball() {
+    let ball = BallMesh::generate(BallLayout::Cored { core_radius: 0.55 * R }, R, 0.006, Symmetry::PlaneZ).unwrap();
+    let m = Elastomer::dragon_skin_10();
+    let opts = SolidOptions::without_gravity();
+    let mut layered = Solid::layered(
+        ball.mesh.clone(),
+        vec![m.clone(), m.clone()],
+        ball.element_layer.clone(),
+        None,
+        opts,
+    )
+    .unwrap();
+    let mut single = Solid::new(ball.mesh.clone(), m.clone(), opts).unwrap();
+    let mass: f64 = layered.nodal_masses().iter().sum();
+    assert!((mass - m.density * ball.mesh.volume()).abs() < 1e-12 * mass);
+    let x0 = layered.positions();
+    let cx: f64 = (0..x0.len()).map(|a| layered.nodal_masses()[a] * x0.x[a]).sum::<f64>() / mass;
+    let cy: f64 = (0..x0.len()).map(|a| layered.nodal_masses()[a] * x0.y[a]).sum::<f64>() / mass;
+    assert!(cx.abs() < 1e-15 && cy.abs() < 1e-15, "centre of mass ({cx}, {cy})");
+    for s in [&mut layered, &mut single] {
+        s.set_rigid_velocity([3.0, -1.0, 0.0], [0.0, 0.0, 40.0], [0.0; 3]).unwrap();
+        let p: Vec<[f64; 2]> = {
+            let x = s.positions();
+            (0..x.len()).map(|a| [x.x[a], x.y[a]]).collect()
+        };
+        let v = s.velocities_mut();
+        for (a, q) in p.iter().enumerate() {
+            v.x[a] += 20.0 * q[0];
+            v.y[a] -= 40.0 * q[1];
+        }
+    }
+    for _ in 0..300 {
+        let dt = layered.stable_dt();
+        assert_eq!(dt, single.stable_dt());
+        layered.step(dt).unwrap();
+        single.step(dt).unwrap();
+    }
+    let (a, b) = (layered.positions(), single.positions());
+    let worst = (0..a.len())
+        .map(|i| (a.x[i] - b.x[i]).abs().max((a.y[i] - b.y[i]).abs()).max((a.z[i] - b.z[i]).abs()))
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-12 * R, "largest difference {worst} m");
+    assert_eq!(layered.ledger(), single.ledger());
+}
+
+/// A cored ball with a stiffer, denser core: the nodal masses add up to rho_s V_s + rho_c V_c
+/// of the meshed layers.
+#[test]
+fn cored_ball_mass_is_exact_to_the_mesh() {
+    let ball = BallMesh::generate(BallLayout::Cored { core_radius: 0.5 * R }, R, 0.005, Symmetry::PlaneZ).unwrap();
+    let shell = elastic();
+    let core = Elastomer::neo_hookean(10.0 * G, PronySeries::elastic(), NU, 7800.0);
+    let s = Solid::layered(
+        ball.mesh.clone(),
+        vec![shell, core],
+        ball.element_layer.clone(),
+        None,
+        SolidOptions::without_gravity(),
+    )
+    .unwrap();
+    let v = ball.layer_volumes();
+    let exact = RHO * v[0] + 7800.0 * v[1];
+    let mass: f64 = s.nodal_masses().iter().sum();
+    assert!((mass / exact - 1.0).abs() < 1e-12, "{mass} vs {exact}");
+}
+
+/// Squeezes a ball between two rigid plates y = +-(R - delta) (kinematic contact: a node
+/// that crosses a plate is put back on it), delta ramped over four periods of the lowest
+/// n = 2 mode and held for four more with mass-proportional damping at the mode's frequency,
+/// and returns the force on one plate (N, whole ball) and the inner pole's deflection (m).
+fn plate_force(ball: BallMesh, material: Elastomer, delta: f64, omega1: f64) -> (f64, f64) {
+    let mesh = ball.mesh;
+    let top_inner = (0..mesh.node_count())
+        .filter(|&a| mesh.x[a].abs() < 1e-12 && mesh.z[a].abs() < 1e-12 && mesh.y[a] > 0.0)
+        .min_by(|&a, &b| mesh.y[a].total_cmp(&mesh.y[b]))
+        .unwrap();
+    let y_inner0 = mesh.y[top_inner];
+    let mut solid = Solid::new(mesh, material, SolidOptions::without_gravity()).unwrap();
+    let period = 2.0 * std::f64::consts::PI / omega1;
+    let (ramp, end) = (4.0 * period, 8.0 * period);
+    let c = omega1;
+    let mut contact = Vec::new();
+    while solid.time() < end {
+        let t = solid.time();
+        let s = (t / ramp).min(1.0);
+        let plate = R - delta * s * s * (3.0 - 2.0 * s);
+        // Damping forces.
+        let damp: Vec<[f64; 3]> = {
+            let v = solid.velocities();
+            let m = solid.nodal_masses();
+            (0..v.len()).map(|a| [-c * m[a] * v.x[a], -c * m[a] * v.y[a], -c * m[a] * v.z[a]]).collect()
+        };
+        {
+            let f = solid.external_forces_mut();
+            for (a, d) in damp.iter().enumerate() {
+                f.x[a] += d[0];
+                f.y[a] += d[1];
+                f.z[a] += d[2];
+            }
+        }
+        let dt = solid.stable_dt();
+        solid.step(dt).unwrap();
+        let s = (solid.time() / ramp).min(1.0);
+        let plate = plate.min(R - delta * s * s * (3.0 - 2.0 * s));
+        contact.clear();
+        let ys: Vec<f64> = solid.positions().y.to_vec();
+        let hit: Vec<(usize, f64)> = ys
+            .iter()
+            .enumerate()
+            .filter(|(_, y)| y.abs() > plate)
+            .map(|(a, y)| (a, plate * y.signum()))
+            .collect();
+        if !hit.is_empty() {
+            let p = solid.positions_mut();
+            for &(a, y) in &hit {
+                p.y[a] = y;
+            }
+            let v = solid.velocities_mut();
+            for &(a, _) in &hit {
+                v.y[a] = 0.0;
+            }
+        }
+        contact.extend(hit.iter().map(|h| h.0));
+    }
+    solid.evaluate_internal(0.0).unwrap();
+    let f = solid.internal_forces();
+    let ys = solid.positions().y.to_vec();
+    let force: f64 = contact.iter().filter(|&&a| ys[a] > 0.0).map(|&a| f.y[a]).sum();
+    let inner = y_inner0 - solid.positions().y[top_inner];
+    // Half model: the whole ball's plate force is twice the simulated half's.
+    (2.0 * force, inner)
+}
+
+/// Reissner's thin shell between two plates: F = 4 E t^2 delta / (R sqrt(3 (1 - nu^2))) within
+/// 10 % at t / R = 0.1 and delta = t / 20, delta the deflection at each contact (half the
+/// plates' approach).
+#[test]
+fn thin_shell_between_plates_follows_reissner() {
+    let t = 0.1 * R;
+    let delta = 0.05 * t;
+    let m = elastic();
+    let g = m.model.instantaneous_shear_modulus();
+    let e = 2.0 * g * (1.0 + NU);
+    let reissner = 4.0 * e * t * t * delta / (R * (3.0 * (1.0 - NU * NU)).sqrt());
+    let omega1 = exact_n2_frequency(R - t, R, &m);
+    let ball = BallMesh::generate(BallLayout::Hollow { wall: t }, R, R / 12.0, Symmetry::PlaneZ).unwrap();
+    let (f, inner) = plate_force(ball, m, delta, omega1);
+    println!(
+        "t/R 0.1, delta/t 0.05: FE {f:.4e} N, Reissner {reissner:.4e} N, ratio {:.3}; inner pole deflection / delta {:.3}",
+        f / reissner,
+        inner / delta
+    );
+    assert!((f / reissner - 1.0).abs() < 0.10, "FE {f} N vs Reissner {reissner} N");
+}
+
+/// As the cavity shrinks the hollow ball's plate force rises to the solid ball's: at the same
+/// approach the force grows with the wall, and a wall of 0.9 R is within 10 % of solid.
+#[test]
+fn hollow_ball_tends_to_the_solid_ball_as_the_cavity_shrinks() {
+    let delta = 0.01 * R;
+    let m = elastic();
+    let h = R / 8.0;
+    let omega_solid = exact_n2_frequency(1e-4 * R, R, &m);
+    let mut forces = Vec::new();
+    for t_over_r in [0.2, 0.5, 0.9] {
+        let wall = t_over_r * R;
+        let omega1 = exact_n2_frequency(R - wall, R, &m);
+        let ball = BallMesh::generate(BallLayout::Hollow { wall }, R, h, Symmetry::PlaneZ).unwrap();
+        let (f, _) = plate_force(ball, m.clone(), delta, omega1);
+        println!("t/R {t_over_r}: plate force {f:.4e} N");
+        forces.push(f);
+    }
+    let solid = BallMesh::generate(BallLayout::Solid, R, h, Symmetry::PlaneZ).unwrap();
+    let (fs, _) = plate_force(solid, m, delta, omega_solid);
+    println!("solid: plate force {fs:.4e} N");
+    for w in forces.windows(2) {
+        assert!(w[1] > w[0], "force must grow with the wall: {forces:?}");
+    }
+    let last = *forces.last().unwrap();
+    assert!((last / fs - 1.0).abs() < 0.10, "t/R 0.9: {last} N vs solid {fs} N");
 }

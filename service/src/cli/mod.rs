@@ -9,4 +9,5 @@ pub mod serve;
 pub mod status;
 pub mod submit;
 pub mod sweep;
+pub mod throw;
 pub mod worker;

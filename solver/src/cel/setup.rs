@@ -17,7 +17,6 @@
 use crate::coupling::{Coupling, CouplingParams};
 use crate::fem::{Body, FemError, LagrangianBody, RigidBody, RigidOptions, Solid, SolidOptions, WATER_DENSITY};
 use crate::fluid::{self, Fluid, FluidConfig, SoundSpeed, WaterProperties};
-use crate::mesh::{SphereMesh, SphereMeshSpec};
 use crate::run::RunError;
 use crate::scenario::{BoundaryKind, Scenario, ScenarioError};
 
@@ -98,9 +97,9 @@ pub fn build_water(s: &Scenario) -> Result<Fluid, RunError> {
 pub fn build_body(s: &Scenario) -> Result<Body, RunError> {
     let fem_err = |source: FemError| RunError::Fem { time: 0.0, source };
     let sp = &s.sphere;
-    let mut mesh = SphereMesh::generate(&SphereMeshSpec::half(sp.radius, sp.mesh_size))
-        .map_err(|e| fem_err(FemError::Mesh(e)))?
-        .mesh;
+    // The ball's layers and cavity (`[sphere.geometry]`); a solid ball is the plain O-grid.
+    let (ball, materials, cavity) = sp.fe_ball().map_err(RunError::Scenario)?;
+    let mut mesh = ball.mesh;
     let centre = [s.impact.start_x, sp.radius + s.impact.clearance, 0.0];
     mesh.translate(centre);
     let gravity = [0.0, -s.gravity, 0.0];
@@ -120,7 +119,9 @@ pub fn build_body(s: &Scenario) -> Result<Body, RunError> {
             gravity,
             ..SolidOptions::default()
         };
-        Body::Deformable(Box::new(Solid::new(mesh, sp.elastomer(), options).map_err(fem_err)?))
+        Body::Deformable(Box::new(
+            Solid::layered(mesh, materials, ball.element_layer, cavity, options).map_err(fem_err)?,
+        ))
     };
     body.set_rigid_velocity(s.impact.velocity(), [0.0, 0.0, s.impact.spin], centre)
         .map_err(fem_err)?;

@@ -147,7 +147,12 @@ impl ImpactDynamics {
             mass,
             radius: sp.radius,
             volume,
-            spin_inertia: 0.4 * mass * sp.radius * sp.radius,
+            // A hollow or cored ball's own moment of inertia; the solid ball's 2/5 m R^2.
+            spin_inertia: if sp.geometry.is_solid() {
+                0.4 * mass * sp.radius * sp.radius
+            } else {
+                sp.moment_of_inertia()
+            },
             gravity: s.gravity,
             rigid: sp.rigid,
             law: model.law.clone(),

@@ -9,10 +9,12 @@
 
 mod error;
 mod extension;
+mod geometry;
 mod overrides;
 
 pub use error::ScenarioError;
 pub use extension::{Extension, ExtensionParseError};
+pub use geometry::{BallGeometry, CoreMaterial};
 pub use overrides::merge_json;
 
 use serde::{Deserialize, Serialize};
@@ -93,6 +95,10 @@ pub struct SphereSpec {
     pub mesh_size: f64,
     /// Rigid sphere (the rigid-sphere limit; material ignored except density).
     pub rigid: bool,
+    /// The ball's construction (solid, hollow, cored); solid is not serialised, so solid
+    /// scenarios keep their files and input hashes.
+    #[serde(skip_serializing_if = "BallGeometry::is_solid")]
+    pub geometry: BallGeometry,
 }
 
 impl Default for SphereSpec {
@@ -106,6 +112,7 @@ impl Default for SphereSpec {
             poisson_ratio: crate::material::ABAQUS_EXPLICIT_DEFAULT_POISSON,
             mesh_size: 0.006,
             rigid: false,
+            geometry: BallGeometry::Solid,
         }
     }
 }
@@ -131,9 +138,97 @@ impl SphereSpec {
         }
     }
 
-    /// Mass of the full sphere (kg).
+    /// Mass of the full ball (kg): rho 4/3 pi R^3 for a solid ball; the shell only for a
+    /// hollow one (the gas's mass neglected); shell plus core for a cored one.
     pub fn mass(&self) -> f64 {
-        self.density * 4.0 / 3.0 * std::f64::consts::PI * self.radius.powi(3)
+        let ball = |r: f64| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+        match self.geometry {
+            BallGeometry::Solid => self.density * ball(self.radius),
+            BallGeometry::Hollow { wall_thickness, .. } => {
+                self.density * (ball(self.radius) - ball(self.radius - wall_thickness))
+            }
+            BallGeometry::Cored { core_radius, core } => {
+                self.density * (ball(self.radius) - ball(core_radius)) + core.density() * ball(core_radius)
+            }
+        }
+    }
+
+    /// Volume of the whole ball, cavity included (m^3): 4/3 pi R^3.
+    pub fn volume(&self) -> f64 {
+        4.0 / 3.0 * std::f64::consts::PI * self.radius.powi(3)
+    }
+
+    /// Mean density, mass over volume (kg/m^3): what buoyancy sees.
+    pub fn mean_density(&self) -> f64 {
+        self.mass() / self.volume()
+    }
+
+    /// Moment of inertia of the full ball about a diameter (kg m^2): 2/5 m R^2 for a solid
+    /// ball, 8/15 pi rho (R^5 - R_i^5) for a shell, the sum of shell and core for a cored ball.
+    pub fn moment_of_inertia(&self) -> f64 {
+        let i = |rho: f64, r: f64| 8.0 / 15.0 * std::f64::consts::PI * rho * r.powi(5);
+        match self.geometry {
+            BallGeometry::Solid => i(self.density, self.radius),
+            BallGeometry::Hollow { wall_thickness, .. } => {
+                i(self.density, self.radius) - i(self.density, self.radius - wall_thickness)
+            }
+            BallGeometry::Cored { core_radius, core } => {
+                i(self.density, self.radius) - i(self.density, core_radius) + i(core.density(), core_radius)
+            }
+        }
+    }
+
+    /// The mesh layout of the geometry.
+    pub fn ball_layout(&self) -> crate::mesh::BallLayout {
+        use crate::mesh::BallLayout;
+        match self.geometry {
+            BallGeometry::Solid => BallLayout::Solid,
+            BallGeometry::Hollow { wall_thickness, .. } => BallLayout::Hollow { wall: wall_thickness },
+            BallGeometry::Cored { core_radius, .. } => BallLayout::Cored { core_radius },
+        }
+    }
+
+    /// The FE ball of this sphere (half model, z >= 0, centred on the origin): mesh, layer
+    /// materials (layer 0 the outer one, layer 1 a core) and cavity gas. A rigid core is
+    /// refused (the FE ball takes elastomer cores), naming the field.
+    pub fn fe_ball(
+        &self,
+    ) -> Result<(crate::mesh::BallMesh, Vec<Elastomer>, Option<crate::fem::CavityGas>), ScenarioError> {
+        let mesh = crate::mesh::BallMesh::generate(
+            self.ball_layout(),
+            self.radius,
+            self.mesh_size,
+            crate::mesh::Symmetry::PlaneZ,
+        )
+        .map_err(|e| ScenarioError::Invalid {
+            field: "sphere.geometry".into(),
+            value: f64::NAN,
+            reason: e.to_string(),
+        })?;
+        let shell = self.elastomer();
+        let mut materials = vec![shell];
+        if let BallGeometry::Cored { core, .. } = self.geometry {
+            match core {
+                CoreMaterial::Elastomer { shear_modulus, density } => {
+                    let core_spec = Self {
+                        shear_modulus,
+                        density,
+                        geometry: BallGeometry::Solid,
+                        ..self.clone()
+                    };
+                    materials.push(core_spec.elastomer());
+                }
+                CoreMaterial::Rigid { .. } => {
+                    return Err(ScenarioError::Invalid {
+                        field: "sphere.geometry.core.kind".into(),
+                        value: f64::NAN,
+                        reason: "a rigid core runs in the ROM (model = \"rom\"); the FE ball takes an elastomer core"
+                            .into(),
+                    });
+                }
+            }
+        }
+        Ok((mesh, materials, self.geometry.cavity_gas()))
     }
 }
 
@@ -490,6 +585,14 @@ impl Scenario {
             check_range("sphere.law.alpha", alpha, 0.1, 20.0)?;
         }
         sp.prony.validate().map_err(ScenarioError::from_material)?;
+        sp.geometry.validate(sp.radius)?;
+        if sp.rigid && matches!(sp.geometry, BallGeometry::Cored { .. }) {
+            return Err(ScenarioError::Invalid {
+                field: "sphere.rigid".into(),
+                value: 1.0,
+                reason: "a rigid ball has one density; a cored ball needs `rigid = false`".into(),
+            });
+        }
         let t = &self.tank;
         check_range("tank.length", t.length, 4.0 * sp.radius, 100.0)?;
         check_range("tank.height", t.height, 2.0 * sp.radius, 100.0)?;

@@ -1,0 +1,97 @@
+//! `ricochet throw [SCENARIO] [flags]`: one ball followed from its first impact through every
+//! skip and flight (the reduced-order model, [`ricochet_solver::throw`]); prints the table of
+//! impacts and the throw's totals (or, with `--json`, the report as JSON on stdout), and writes
+//! `throw.json`, `skips.csv` and `trajectory.svg` into `--output DIR`.
+//!
+//! The scenario flags are those of `ricochet run` (the model is always the ROM).
+use anyhow::Context;
+use clap::Args;
+use ricochet_solver::run::RunControl;
+use ricochet_solver::throw::{AirDrag, ThrowReport, ThrowSpec, throw, trajectory_svg};
+
+use super::run::{RunArgs, scenario_from_args};
+
+/// Arguments of `ricochet throw`.
+#[derive(Debug, Args)]
+pub struct ThrowArgs {
+    /// The scenario and its flags, as `ricochet run`.
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// Spin at release about z (rad/s; positive counter-clockwise seen from +z, i.e.
+    /// backspin for a ball moving in +x).
+    #[arg(long, allow_negative_numbers = true)]
+    pub spin: Option<f64>,
+    /// Most skips followed.
+    #[arg(long, default_value_t = 100)]
+    pub max_skips: usize,
+    /// Quadratic air drag in flight, with this drag coefficient (e.g. 0.47); air 1.2 kg/m^3.
+    #[arg(long, allow_negative_numbers = true)]
+    pub air_drag: Option<f64>,
+}
+
+/// Runs `ricochet throw`.
+pub fn run(args: ThrowArgs) -> anyhow::Result<()> {
+    let mut scenario = scenario_from_args(&args.run)?;
+    scenario.model = ricochet_solver::scenario::ModelKind::Rom;
+    if let Some(w) = args.spin {
+        scenario.impact.spin = w;
+    }
+    scenario.validate().context("invalid scenario")?;
+    let spec = ThrowSpec {
+        max_skips: args.max_skips,
+        air_drag: args.air_drag.map(|cd| AirDrag {
+            drag_coefficient: cd,
+            ..AirDrag::default()
+        }),
+        ..ThrowSpec::default()
+    };
+    let report = throw(&scenario, &spec, &RunControl::default())?;
+    if let Some(dir) = &args.run.output {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        std::fs::write(dir.join("throw.json"), serde_json::to_string_pretty(&report)?)?;
+        std::fs::write(dir.join("skips.csv"), report.to_csv())?;
+        std::fs::write(dir.join("trajectory.svg"), trajectory_svg(&report))?;
+    }
+    if args.run.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", table(&report));
+    }
+    Ok(())
+}
+
+/// The human-readable table of a throw.
+pub fn table(r: &ThrowReport) -> String {
+    let mut out = String::from(
+        "  #   x (m)  speed (m/s)  angle (deg)  outcome       exit (m/s)  exit (deg)  t_c (ms)  spacing (m)\n",
+    );
+    for s in &r.impacts {
+        out.push_str(&format!(
+            "{:>3} {:>7.3} {:>12.2} {:>12.2}  {:<12} {:>10.2} {:>11.2} {:>9.2} {:>12}\n",
+            s.index,
+            s.x_contact,
+            s.impact_speed,
+            s.impact_angle,
+            s.outcome.name(),
+            s.exit_speed,
+            s.exit_angle,
+            1e3 * s.collision_time,
+            s.spacing.map_or("-".to_string(), |d| format!("{d:.3}")),
+        ));
+    }
+    out.push_str(&format!(
+        "skips {}  range {:.3} m  ends {:?}  energy left {:.1} %  to water {:.3} J  dissipated {:.3} J  \
+         vibration dropped {:.3} J  air drag {:.3} J  balance error {:.1e}  ({:.1} ms)\n",
+        r.skip_count,
+        r.range,
+        r.end,
+        100.0 * r.energy_left,
+        r.water_energy,
+        r.dissipation,
+        r.vibration_dropped,
+        r.air_drag_work,
+        r.balance_error,
+        1e3 * r.wall_time
+    ));
+    out
+}

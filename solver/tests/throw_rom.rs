@@ -1,0 +1,108 @@
+//! A throw of many skips with the reduced-order model: the first impact is the single run,
+//! the energy books close, a rigid ball above equation 1's critical angle makes no skip, and
+//! the skips come closer together downrange.
+use ricochet_solver::metrics::Outcome;
+use ricochet_solver::run::RunControl;
+use ricochet_solver::scenario::{ModelKind, Scenario};
+use ricochet_solver::throw::{AirDrag, ThrowEnd, ThrowSpec, throw, trajectory_svg};
+
+fn scenario(v0: f64, beta: f64) -> Scenario {
+    let mut s = Scenario {
+        model: ModelKind::Rom,
+        ..Default::default()
+    };
+    s.impact.v0 = v0;
+    s.impact.beta = beta;
+    s
+}
+
+/// The throw's first impact is `ricochet run` of the same scenario (the ROM), to the bit.
+#[test]
+fn first_impact_equals_the_single_run() {
+    let s = scenario(20.7, 20.0);
+    let t = throw(&s, &ThrowSpec::default(), &RunControl::default()).unwrap();
+    let run = ricochet_solver::run::run(&s, &RunControl::default()).unwrap();
+    let first = &t.impacts[0];
+    assert_eq!(first.outcome, run.summary.outcome);
+    assert_eq!(first.exit_speed, run.summary.exit_speed);
+    assert_eq!(first.exit_angle, run.summary.exit_angle);
+    assert_eq!(first.collision_time, run.summary.collision_time);
+    assert_eq!(first.energy_ratio, run.summary.energy_ratio);
+}
+
+/// Energy books close over the whole throw: in vacuum to the impacts' own integration
+/// error, with air drag to the flight's RK4 and landing interpolation (1e-3).
+#[test]
+fn energy_books_close_over_the_throw() {
+    let s = scenario(25.0, 10.0);
+    let t = throw(&s, &ThrowSpec::default(), &RunControl::default()).unwrap();
+    println!(
+        "vacuum: {} skips, range {:.2} m, end {:?}, balance {:.2e}",
+        t.skip_count, t.range, t.end, t.balance_error
+    );
+    assert!(t.skip_count >= 3);
+    assert!(t.balance_error < 1e-6, "balance error {}", t.balance_error);
+    assert!(t.energy_left < 1.0 && t.energy_left > 0.0);
+    let drag = ThrowSpec {
+        air_drag: Some(AirDrag::default()),
+        ..ThrowSpec::default()
+    };
+    let td = throw(&s, &drag, &RunControl::default()).unwrap();
+    println!(
+        "drag: {} skips, range {:.2} m, drag work {:.3e} J, balance {:.2e}",
+        td.skip_count, td.range, td.air_drag_work, td.balance_error
+    );
+    assert!(td.air_drag_work > 0.0);
+    assert!(td.balance_error < 1e-3, "balance error {}", td.balance_error);
+    assert!(td.range < t.range, "drag must shorten the throw");
+}
+
+/// A rigid ball of specific gravity 1.05 at 25 deg, above equation 1's critical angle
+/// 18 deg / sqrt(1.05) = 17.6 deg, does not skip: one impact, no skip, even at 40 m/s.
+#[test]
+fn rigid_ball_above_the_critical_angle_makes_no_skip() {
+    for v0 in [15.0, 40.0] {
+        let mut s = scenario(v0, 25.0);
+        s.sphere.rigid = true;
+        let t = throw(&s, &ThrowSpec::default(), &RunControl::default()).unwrap();
+        assert_eq!(t.skip_count, 0, "V0 {v0}: {:?}", t.impacts);
+        assert_eq!(t.impacts.len(), 1);
+        assert_ne!(t.impacts[0].outcome, Outcome::Skip);
+    }
+}
+
+/// Skip spacing shrinks downrange as the ball loses speed: every spacing shorter than the
+/// one before, and the landing speed falling.
+#[test]
+fn skip_spacing_shrinks_downrange() {
+    let s = scenario(25.0, 10.0);
+    let t = throw(&s, &ThrowSpec::default(), &RunControl::default()).unwrap();
+    let spacing: Vec<f64> = t.impacts.iter().filter_map(|s| s.spacing).collect();
+    println!("spacing {spacing:?}");
+    assert!(spacing.len() >= 3);
+    for w in spacing.windows(2) {
+        assert!(w[1] < w[0], "spacing grew: {spacing:?}");
+    }
+    for w in t.impacts.windows(2) {
+        assert!(w[1].impact_speed < w[0].impact_speed);
+    }
+    // Outputs: CSV has a row per impact, the picture marks each.
+    assert_eq!(t.to_csv().lines().count(), t.impacts.len() + 1);
+    let svg = trajectory_svg(&t);
+    assert_eq!(svg.matches("<circle").count(), t.impacts.len());
+    assert!(matches!(
+        t.end,
+        ThrowEnd::Sink | ThrowEnd::Transitional | ThrowEnd::Rolls | ThrowEnd::Stopped
+    ));
+}
+
+/// Bad throw settings name the field.
+#[test]
+fn bad_throw_settings_name_the_field() {
+    let bad = ThrowSpec {
+        max_skips: 0,
+        ..ThrowSpec::default()
+    };
+    let e = throw(&scenario(20.0, 10.0), &bad, &RunControl::default()).unwrap_err();
+    assert!(e.to_string().contains("throw.max_skips"), "{e}");
+}
