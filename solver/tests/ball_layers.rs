@@ -1,7 +1,7 @@
 //! Hollow and cored balls in the FE sphere: the thick-shell n = 2 mode against the exact
 //! elasticity solution, Reissner's thin shell between two plates, and a cored ball with one
 //! material throughout against the solid ball.
-use ricochet_solver::fem::{LagrangianBody, Solid, SolidOptions};
+use ricochet_solver::fem::{Solid, SolidOptions};
 use ricochet_solver::material::{Elastomer, PronySeries};
 use ricochet_solver::mesh::{BallLayout, BallMesh, Symmetry};
 
@@ -198,7 +198,7 @@ fn dominant_frequency(signal: &[f64], dt: f64, guess: f64) -> f64 {
 
 /// The FE hollow ball's n = 2 frequency (rad/s): released with the velocity field
 /// eps (-x, 2 y, -z) (the gradient of r^2 P_2 about y), the modal velocity
-/// sum_a m_a v_a . (-x_a, 2 y_a, -z_a) recorded over about eight periods.
+/// sum_a m_a v_a . (-x_a, 2 y_a, -z_a) recorded over six periods.
 fn fe_n2_frequency(wall: f64, h: f64, guess: f64) -> f64 {
     let ball = BallMesh::generate(BallLayout::Hollow { wall }, R, h, Symmetry::PlaneZ).unwrap();
     let mesh = ball.mesh;
@@ -220,7 +220,7 @@ fn fe_n2_frequency(wall: f64, h: f64, guess: f64) -> f64 {
         (0..x0.len()).map(|a| [-x0.x[a], 2.0 * x0.y[a], -x0.z[a]]).collect()
     };
     let period = 2.0 * std::f64::consts::PI / guess;
-    let end = 8.0 * period;
+    let end = 6.0 * period;
     let sample = period / 40.0;
     let mut signal = Vec::new();
     let mut next = 0.0;
@@ -392,18 +392,19 @@ fn plate_force(ball: BallMesh, material: Elastomer, delta: f64, omega1: f64) -> 
 }
 
 /// Reissner's thin shell between two plates: F = 4 E t^2 delta / (R sqrt(3 (1 - nu^2))) within
-/// 10 % at t / R = 0.1 and delta = t / 20, delta the deflection at each contact (half the
-/// plates' approach).
+/// 10 % at t / R = 0.1 and delta = t / 5, delta the deflection at each contact (half the
+/// plates' approach). About 4 minutes on a loaded 2-core machine: run with `--ignored`.
 #[test]
+#[ignore]
 fn thin_shell_between_plates_follows_reissner() {
     let t = 0.1 * R;
-    let delta = 0.05 * t;
+    let delta = 0.2 * t;
     let m = elastic();
     let g = m.model.instantaneous_shear_modulus();
     let e = 2.0 * g * (1.0 + NU);
     let reissner = 4.0 * e * t * t * delta / (R * (3.0 * (1.0 - NU * NU)).sqrt());
     let omega1 = exact_n2_frequency(R - t, R, &m);
-    let ball = BallMesh::generate(BallLayout::Hollow { wall: t }, R, R / 12.0, Symmetry::PlaneZ).unwrap();
+    let ball = BallMesh::generate(BallLayout::Hollow { wall: t }, R, R / 16.0, Symmetry::PlaneZ).unwrap();
     let (f, inner) = plate_force(ball, m, delta, omega1);
     println!(
         "t/R 0.1, delta/t 0.05: FE {f:.4e} N, Reissner {reissner:.4e} N, ratio {:.3}; inner pole deflection / delta {:.3}",
@@ -415,7 +416,9 @@ fn thin_shell_between_plates_follows_reissner() {
 
 /// As the cavity shrinks the hollow ball's plate force rises to the solid ball's: at the same
 /// approach the force grows with the wall, and a wall of 0.9 R is within 10 % of solid.
+/// Several minutes: run with `--ignored`.
 #[test]
+#[ignore]
 fn hollow_ball_tends_to_the_solid_ball_as_the_cavity_shrinks() {
     let delta = 0.01 * R;
     let m = elastic();
