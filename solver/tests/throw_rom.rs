@@ -106,3 +106,80 @@ fn bad_throw_settings_name_the_field() {
     let e = throw(&scenario(20.0, 10.0), &bad, &RunControl::default()).unwrap_err();
     assert!(e.to_string().contains("throw.max_skips"), "{e}");
 }
+
+/// A small design study: every combination thrown, the ranking ordered by the metric, the
+/// phase map drawn, and a ball both hollow and cored refused naming the axis.
+#[test]
+fn design_study_ranks_its_throws() {
+    use ricochet_solver::throw::DesignStudy;
+    let study = DesignStudy::from_toml_str(
+        r#"
+name = "small"
+metric = "skip_count"
+include_solid = true
+[axes]
+v0 = [15.0, 25.0]
+beta = [8.0, 12.0]
+wall_thickness = [0.004]
+"#,
+    )
+    .unwrap();
+    let report = study.run(&RunControl::default()).unwrap();
+    assert_eq!(report.rows.len(), 2 * 2 * 2);
+    let rank = report.ranking();
+    for w in rank.windows(2) {
+        assert!(report.rows[w[0]].skip_count >= report.rows[w[1]].skip_count);
+    }
+    // Each row is the throw of its own scenario.
+    let r = &report.rows[rank[0]];
+    let again = throw(&r.case.scenario, &study.throw, &RunControl::default()).unwrap();
+    assert_eq!(again.skip_count, r.skip_count);
+    assert!(report.rows.iter().any(|r| r.case.geometry == "hollow"));
+    assert!(report.rows.iter().any(|r| r.case.geometry == "solid"));
+    let svg = report.phase_map_svg("v0", "beta").unwrap();
+    assert_eq!(svg.matches("<rect").count(), 1 + 4);
+    assert!(report.phase_map_svg("v0", "colour").is_err());
+    let bad = DesignStudy::from_toml_str("name = \"x\"\n[axes]\nwall_thickness = [0.004]\ncore_radius = [0.01]\ncore_density = [7800.0]\n")
+        .unwrap();
+    let e = bad.cases().unwrap_err().to_string();
+    assert!(e.contains("axes.core_radius"), "{e}");
+    let bad = DesignStudy::from_toml_str("name = \"x\"\n[axes]\nwall_thickness = [0.03]\n").unwrap();
+    let e = bad.cases().unwrap_err().to_string();
+    assert!(e.contains("sphere.geometry.wall_thickness"), "{e}");
+}
+
+/// The ROM's hollow ball is lighter and softer than the solid one: less mass, a lower
+/// thick-shell n = 2 frequency than Lamb's, and a cored ball with the shell's own material
+/// throws as the solid ball.
+#[test]
+fn rom_hollow_and_cored_balls() {
+    use ricochet_solver::rom::shell::geometry_stiffness_scale;
+    use ricochet_solver::scenario::{BallGeometry, CoreMaterial};
+    let mut s = scenario(20.0, 10.0);
+    let solid = s.sphere.clone();
+    s.sphere.geometry = BallGeometry::Hollow {
+        wall_thickness: 0.004,
+        cavity_pressure: 101_325.0,
+    };
+    assert!(s.sphere.mass() < solid.mass());
+    let k = geometry_stiffness_scale(&s.sphere);
+    assert!(k > 0.0 && k < 1.0, "hollow stiffness scale {k}");
+    s.sphere.geometry = BallGeometry::Cored {
+        core_radius: 0.0127,
+        core: CoreMaterial::Elastomer {
+            shear_modulus: solid.shear_modulus,
+            density: solid.density,
+        },
+    };
+    assert_eq!(geometry_stiffness_scale(&s.sphere), 1.0);
+    let a = throw(&s, &ThrowSpec::default(), &RunControl::default()).unwrap();
+    let b = throw(&scenario(20.0, 10.0), &ThrowSpec::default(), &RunControl::default()).unwrap();
+    assert_eq!(a.skip_count, b.skip_count);
+    assert!((a.range / b.range - 1.0).abs() < 1e-9, "{} vs {}", a.range, b.range);
+    s.sphere.geometry = BallGeometry::Cored {
+        core_radius: 0.0127,
+        core: CoreMaterial::Rigid { density: 7800.0 },
+    };
+    assert!(geometry_stiffness_scale(&s.sphere) > 1.0);
+    assert!(s.sphere.mass() > solid.mass());
+}

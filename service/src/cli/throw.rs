@@ -7,7 +7,7 @@
 use anyhow::Context;
 use clap::Args;
 use ricochet_solver::run::RunControl;
-use ricochet_solver::throw::{AirDrag, ThrowReport, ThrowSpec, throw, trajectory_svg};
+use ricochet_solver::throw::{AirDrag, DesignStudy, ThrowReport, ThrowSpec, throw, trajectory_svg};
 
 use super::run::{RunArgs, scenario_from_args};
 
@@ -27,10 +27,24 @@ pub struct ThrowArgs {
     /// Quadratic air drag in flight, with this drag coefficient (e.g. 0.47); air 1.2 kg/m^3.
     #[arg(long, allow_negative_numbers = true)]
     pub air_drag: Option<f64>,
+    /// Run a design study file instead of one throw (e.g. `sweeps/design-study-rom.toml`):
+    /// prints the ranked table and the best design; `--output` gets `study.json`,
+    /// `ranking.csv` and the phase map.
+    #[arg(long)]
+    pub study: Option<std::path::PathBuf>,
+    /// The two axes of the study's phase map, `X,Y` (axis names of the study file).
+    #[arg(long, default_value = "v0,beta")]
+    pub phase_map: String,
+    /// Rows of the ranked table printed.
+    #[arg(long, default_value_t = 15)]
+    pub top: usize,
 }
 
 /// Runs `ricochet throw`.
 pub fn run(args: ThrowArgs) -> anyhow::Result<()> {
+    if let Some(path) = &args.study {
+        return run_study(path, &args);
+    }
     let mut scenario = scenario_from_args(&args.run)?;
     scenario.model = ricochet_solver::scenario::ModelKind::Rom;
     if let Some(w) = args.spin {
@@ -94,4 +108,52 @@ pub fn table(r: &ThrowReport) -> String {
         1e3 * r.wall_time
     ));
     out
+}
+
+/// `ricochet throw --study FILE`: every case of the study, ranked.
+fn run_study(path: &std::path::Path, args: &ThrowArgs) -> anyhow::Result<()> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let study = DesignStudy::from_toml_str(&text).with_context(|| format!("in {}", path.display()))?;
+    let (x, y) = args
+        .phase_map
+        .split_once(',')
+        .context("--phase-map: expected two axis names `X,Y`")?;
+    let report = study
+        .run(&RunControl::default())
+        .with_context(|| format!("in {}", path.display()))?;
+    let map = report.phase_map_svg(x.trim(), y.trim())?;
+    if let Some(dir) = &args.run.output {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        std::fs::write(dir.join("study.json"), serde_json::to_string_pretty(&report)?)?;
+        std::fs::write(dir.join("ranking.csv"), report.ranking_csv())?;
+        std::fs::write(dir.join(format!("phase-map-{}-{}.svg", x.trim(), y.trim())), map)?;
+    }
+    if args.run.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    println!(
+        "{}: {} throws in {:.1} s, ranked by {}",
+        study.name,
+        report.rows.len(),
+        report.wall_time,
+        study.metric
+    );
+    print!("{}", report.ranking_table(args.top));
+    if let Some(&best) = report.ranking().first() {
+        let r = &report.rows[best];
+        let named: Vec<String> = ricochet_solver::throw::study::AXES
+            .iter()
+            .zip(&r.case.values)
+            .filter_map(|(a, v)| v.map(|v| format!("{a} = {v}")))
+            .collect();
+        println!(
+            "best design: {} ball, {}: {} skips over {:.2} m",
+            r.case.geometry,
+            named.join(", "),
+            r.skip_count,
+            r.range
+        );
+    }
+    Ok(())
 }

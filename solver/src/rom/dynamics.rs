@@ -124,8 +124,19 @@ impl ImpactDynamics {
         let factor = model.prony.instantaneous_factor();
         // Flattened side softened by the closure (the local flattening of the loaded bottom);
         // the elongated side keeps the pseudo-rigid stiffness of the free global mode.
-        let elastic =
-            ModalElasticity::with_compression_scale(&model.law, factor, volume, closure.flattening_stiffness_scale);
+        // A hollow or cored ball's flattening stiffness relative to the solid ball's
+        // ([`super::shell::geometry_stiffness_scale`]); the solid ball's is untouched.
+        let stiffness_volume = if sp.geometry.is_solid() {
+            volume
+        } else {
+            volume * super::shell::geometry_stiffness_scale(sp)
+        };
+        let elastic = ModalElasticity::with_compression_scale(
+            &model.law,
+            factor,
+            stiffness_volume,
+            closure.flattening_stiffness_scale,
+        );
         let bulk_modulus = model.bulk_modulus();
         let inertia = ModalInertia::new(
             mass,

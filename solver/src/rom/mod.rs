@@ -47,6 +47,7 @@ pub mod deformation;
 pub mod dynamics;
 pub mod hydrodynamics;
 pub mod integrator;
+pub mod shell;
 pub mod viscous;
 
 use std::time::Instant;

@@ -29,7 +29,7 @@
 //! # Energy books
 //! With E = 1/2 m |v|^2 + 1/2 I omega^2 + m g y_c (+ deformation energy), over the throw
 //! E_0 = E_end + sum (water energy + viscous dissipation + vibration dropped) + air drag work
-//! + sum of the impacts' own balance errors; [`ThrowReport::balance_error`] is the residual
+//! up to the impacts' own integration error; [`ThrowReport::balance_error`] is the residual
 //! over E_0.
 use serde::{Deserialize, Serialize};
 
@@ -38,8 +38,10 @@ use crate::rom::RomClosure;
 use crate::run::{RunControl, RunError, RunReport};
 use crate::scenario::{ModelKind, Scenario};
 
+pub mod study;
 mod svg;
 
+pub use study::{DesignStudy, StudyReport};
 pub use svg::trajectory_svg;
 
 /// Quadratic air drag in flight.
@@ -204,8 +206,10 @@ pub struct ThrowReport {
     pub vibration_dropped: f64,
     /// Work done against air drag (J).
     pub air_drag_work: f64,
-    /// |E_0 - E_end - losses| / E_0 (-).
+    /// |E_0 - E_end - losses| / E_0 (-): the impacts' own integration error included.
     pub balance_error: f64,
+    /// Sum of the impacts' own energy residuals, each impact's ROM energy error (J).
+    pub impact_energy_error: f64,
     /// The centre's path (s, m, m): time, downrange x, height y.
     pub trajectory: Vec<[f64; 3]>,
     /// Wall-clock time (s).
@@ -377,7 +381,7 @@ pub fn throw_with_closure(
     }
     let skip_count = impacts.iter().filter(|s| s.outcome == Outcome::Skip).count();
     let range = impacts.last().map_or(0.0, |s| s.x_contact) - impacts.first().map_or(0.0, |s| s.x_contact);
-    let books = final_energy + water + dissipation + dropped + drag_work - impact_errors;
+    let books = final_energy + water + dissipation + dropped + drag_work;
     let balance_error = (initial_energy - books).abs() / initial_energy.max(f64::MIN_POSITIVE);
     Ok(ThrowReport {
         scenario: scenario.clone(),
@@ -394,6 +398,7 @@ pub fn throw_with_closure(
         vibration_dropped: dropped,
         air_drag_work: drag_work,
         balance_error,
+        impact_energy_error: impact_errors,
         impacts,
         trajectory,
         wall_time: started.elapsed().as_secs_f64(),
