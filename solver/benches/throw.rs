@@ -20,8 +20,14 @@ fn main() {
         model: ModelKind::Rom,
         ..Default::default()
     };
-    s.impact.v0 = std::env::var("THROW_V0").ok().and_then(|v| v.parse().ok()).unwrap_or(35.0);
-    s.impact.beta = std::env::var("THROW_BETA").ok().and_then(|v| v.parse().ok()).unwrap_or(4.0);
+    s.impact.v0 = std::env::var("THROW_V0")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(35.0);
+    s.impact.beta = std::env::var("THROW_BETA")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(4.0);
     let spec = ThrowSpec::default();
     let control = RunControl::default();
     let first = throw(&s, &spec, &control).expect("the throw runs");

@@ -249,7 +249,10 @@ fn hollow_n2_mode_matches_the_thick_shell_solution() {
         let exact = exact_n2_frequency(R - wall, R, &elastic());
         let fe = fe_n2_frequency(wall, h, exact);
         let err = fe / exact - 1.0;
-        println!("t/R {t_over_r}: exact {exact:.2} rad/s, FE {fe:.2} rad/s, error {:+.2} %", 100.0 * err);
+        println!(
+            "t/R {t_over_r}: exact {exact:.2} rad/s, FE {fe:.2} rad/s, error {:+.2} %",
+            100.0 * err
+        );
         assert!(err.abs() < 0.03, "t/R {t_over_r}: FE {fe} vs exact {exact}");
     }
 }
@@ -278,7 +281,8 @@ fn cored_ball_with_one_material_is_the_solid_ball() {
     let cy: f64 = (0..x0.len()).map(|a| layered.nodal_masses()[a] * x0.y[a]).sum::<f64>() / mass;
     assert!(cx.abs() < 1e-15 && cy.abs() < 1e-15, "centre of mass ({cx}, {cy})");
     for s in [&mut layered, &mut single] {
-        s.set_rigid_velocity([3.0, -1.0, 0.0], [0.0, 0.0, 40.0], [0.0; 3]).unwrap();
+        s.set_rigid_velocity([3.0, -1.0, 0.0], [0.0, 0.0, 40.0], [0.0; 3])
+            .unwrap();
         let p: Vec<[f64; 2]> = {
             let x = s.positions();
             (0..x.len()).map(|a| [x.x[a], x.y[a]]).collect()
@@ -297,7 +301,12 @@ fn cored_ball_with_one_material_is_the_solid_ball() {
     }
     let (a, b) = (layered.positions(), single.positions());
     let worst = (0..a.len())
-        .map(|i| (a.x[i] - b.x[i]).abs().max((a.y[i] - b.y[i]).abs()).max((a.z[i] - b.z[i]).abs()))
+        .map(|i| {
+            (a.x[i] - b.x[i])
+                .abs()
+                .max((a.y[i] - b.y[i]).abs())
+                .max((a.z[i] - b.z[i]).abs())
+        })
         .fold(0.0, f64::max);
     assert!(worst <= 1e-12 * R, "largest difference {worst} m");
     assert_eq!(layered.ledger(), single.ledger());
@@ -348,7 +357,9 @@ fn plate_force(ball: BallMesh, material: Elastomer, delta: f64, omega1: f64) -> 
         let damp: Vec<[f64; 3]> = {
             let v = solid.velocities();
             let m = solid.nodal_masses();
-            (0..v.len()).map(|a| [-c * m[a] * v.x[a], -c * m[a] * v.y[a], -c * m[a] * v.z[a]]).collect()
+            (0..v.len())
+                .map(|a| [-c * m[a] * v.x[a], -c * m[a] * v.y[a], -c * m[a] * v.z[a]])
+                .collect()
         };
         {
             let f = solid.external_forces_mut();

@@ -139,8 +139,10 @@ wall_thickness = [0.004]
     let svg = report.phase_map_svg("v0", "beta").unwrap();
     assert_eq!(svg.matches("<rect").count(), 1 + 4);
     assert!(report.phase_map_svg("v0", "colour").is_err());
-    let bad = DesignStudy::from_toml_str("name = \"x\"\n[axes]\nwall_thickness = [0.004]\ncore_radius = [0.01]\ncore_density = [7800.0]\n")
-        .unwrap();
+    let bad = DesignStudy::from_toml_str(
+        "name = \"x\"\n[axes]\nwall_thickness = [0.004]\ncore_radius = [0.01]\ncore_density = [7800.0]\n",
+    )
+    .unwrap();
     let e = bad.cases().unwrap_err().to_string();
     assert!(e.contains("axes.core_radius"), "{e}");
     let bad = DesignStudy::from_toml_str("name = \"x\"\n[axes]\nwall_thickness = [0.03]\n").unwrap();

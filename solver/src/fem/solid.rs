@@ -24,12 +24,12 @@
 //! of any force on them is the plane's reaction and does no work.
 use rayon::prelude::*;
 
+use super::cavity::CavityGas;
 use super::distortion::DistortionControl;
 use super::element::ElementGeometry;
 use super::error::{FemError, require_positive};
 use super::formulation::ElementFormulation;
 use super::hourglass::HourglassControl;
-use super::cavity::CavityGas;
 use super::internal_force::{
     ElementBuffers, ElementKernel, Layer, NodeAdjacency, S_HOURGLASS, S_JACOBIAN, S_OMEGA2, S_STORED, S_WORK, SCALARS,
 };
@@ -37,9 +37,9 @@ use super::ledger::EnergyLedger;
 use super::mass::lumped_masses_layered;
 use super::nodal::{Nodal, NodalMut};
 use super::prony_step::refresh_step_coefficients;
-use crate::mesh::ball::add_cavity_pressure_forces;
 use super::{BodyMetrics, STANDARD_GRAVITY};
 use crate::material::{Elastomer, poisson_from_moduli};
+use crate::mesh::ball::add_cavity_pressure_forces;
 use crate::mesh::{HexMesh, Symmetry};
 
 /// Options of a deformable solid.
@@ -257,7 +257,14 @@ impl Solid {
         }
         let state_len = layers.iter().map(|l| l.material.model.state_len()).max().unwrap_or(0);
         let elements = ElementBuffers::new(mesh.element_count(), state_len * options.formulation.points());
-        let cavity = cavity.map(|g| g.at_volume(crate::mesh::ball::cavity_volume(&mesh.x, &mesh.y, &mesh.z, &mesh.cavity_faces)));
+        let cavity = cavity.map(|g| {
+            g.at_volume(crate::mesh::ball::cavity_volume(
+                &mesh.x,
+                &mesh.y,
+                &mesh.z,
+                &mesh.cavity_faces,
+            ))
+        });
         let mut solid = Self {
             x: mesh.x.clone(),
             y: mesh.y.clone(),
@@ -544,7 +551,14 @@ impl Solid {
             self.cavity_energy = gas.energy();
             let gauge = gas.gauge_pressure();
             add_cavity_pressure_forces(
-                &self.x, &self.y, &self.z, faces, gauge, &mut self.fx, &mut self.fy, &mut self.fz,
+                &self.x,
+                &self.y,
+                &self.z,
+                faces,
+                gauge,
+                &mut self.fx,
+                &mut self.fy,
+                &mut self.fz,
             );
         }
         self.positions_changed = false;

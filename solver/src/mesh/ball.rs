@@ -121,12 +121,7 @@ fn add_shell(
 impl BallMesh {
     /// Meshes a ball of radius `radius` (m) with nominal element size `element_size` (m) and
     /// the given symmetry. Errors name the parameter.
-    pub fn generate(
-        layout: BallLayout,
-        radius: f64,
-        element_size: f64,
-        symmetry: Symmetry,
-    ) -> Result<Self, MeshError> {
+    pub fn generate(layout: BallLayout, radius: f64, element_size: f64, symmetry: Symmetry) -> Result<Self, MeshError> {
         let spec = SphereMeshSpec {
             symmetry,
             ..SphereMeshSpec::half(radius, element_size)
@@ -157,7 +152,17 @@ impl BallMesh {
                 let mut nodes = NodeMerger::new(tol);
                 let (mut elements, mut tags) = (Vec::new(), Vec::new());
                 let half = symmetry == Symmetry::PlaneZ;
-                add_shell(&mut nodes, &mut elements, &mut tags, n, layers, radius - wall, radius, half, 0);
+                add_shell(
+                    &mut nodes,
+                    &mut elements,
+                    &mut tags,
+                    n,
+                    layers,
+                    radius - wall,
+                    radius,
+                    half,
+                    0,
+                );
                 let NodeMerger { x, y, z, .. } = nodes;
                 let mut mesh = HexMesh::from_parts(x, y, z, elements, symmetry, tol)?;
                 let r_mid = radius - 0.5 * wall;
@@ -206,7 +211,17 @@ impl BallMesh {
                     tags.push(1);
                 }
                 let half = symmetry == Symmetry::PlaneZ;
-                add_shell(&mut nodes, &mut elements, &mut tags, n, layers, core_radius, radius, half, 0);
+                add_shell(
+                    &mut nodes,
+                    &mut elements,
+                    &mut tags,
+                    n,
+                    layers,
+                    core_radius,
+                    radius,
+                    half,
+                    0,
+                );
                 let NodeMerger { x, y, z, .. } = nodes;
                 let mesh = HexMesh::from_parts(x, y, z, elements, symmetry, tol)?;
                 Ok(Self {
@@ -301,7 +316,11 @@ pub fn add_cavity_pressure_forces(
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
 #[cfg(test)]
@@ -332,8 +351,14 @@ mod tests {
         let exact_shell = 2.0 / 3.0 * PI * (R.powi(3) - (R - t).powi(3));
         let exact_cavity = 2.0 / 3.0 * PI * (R - t).powi(3);
         let (vs, vc) = (m.volume(), b.cavity_volume());
-        assert!((vs / exact_shell - 1.0).abs() < 0.01, "shell volume {vs} vs {exact_shell}");
-        assert!((vc / exact_cavity - 1.0).abs() < 0.01, "cavity volume {vc} vs {exact_cavity}");
+        assert!(
+            (vs / exact_shell - 1.0).abs() < 0.01,
+            "shell volume {vs} vs {exact_shell}"
+        );
+        assert!(
+            (vc / exact_cavity - 1.0).abs() < 0.01,
+            "cavity volume {vc} vs {exact_cavity}"
+        );
         // Solid plus cavity fill the polyhedral ball: outer surface volume by the same sum.
         let outer = -cavity_volume(&m.x, &m.y, &m.z, &m.surface_faces);
         assert!((vs + vc - outer).abs() < 1e-12 * outer, "{vs} + {vc} != {outer}");
@@ -357,7 +382,11 @@ mod tests {
             c[i][a] -= 2.0 * h;
             let vm = cavity_volume(&c[0], &c[1], &c[2], &m.cavity_faces);
             let fd = (vp - vm) / (2.0 * h);
-            assert!((f[a] - fd).abs() < 1e-6 * fd.abs().max(1e-9), "component {i}: {} vs {fd}", f[a]);
+            assert!(
+                (f[a] - fd).abs() < 1e-6 * fd.abs().max(1e-9),
+                "component {i}: {} vs {fd}",
+                f[a]
+            );
         }
         // Rigid translation keeps the volume: the forces sum to zero.
         let s: f64 = fx.iter().sum::<f64>().abs() + fy.iter().sum::<f64>().abs() + fz.iter().sum::<f64>().abs();

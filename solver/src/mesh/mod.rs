@@ -22,8 +22,8 @@ pub mod shape;
 pub mod sphere;
 pub mod surface;
 
-pub use error::MeshError;
 pub use ball::{BallLayout, BallMesh};
+pub use error::MeshError;
 pub use quality::{MeshQuality, scaled_jacobian};
 pub use sphere::{SphereMesh, SphereMeshSpec};
 pub use surface::{QuadGeometry, quad_geometry};

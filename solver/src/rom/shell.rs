@@ -134,7 +134,6 @@ pub fn n2_frequency(a: f64, b: f64, material: &Elastomer) -> f64 {
     }
 }
 
-
 /// The factor on the ROM's flattening stiffness (3 G V of the solid ball) for the sphere's
 /// geometry, 1 for a solid ball:
 ///
@@ -174,7 +173,11 @@ pub fn geometry_stiffness_scale(sphere: &crate::scenario::SphereSpec) -> f64 {
                 }
                 CoreMaterial::Rigid { .. } => 0.0,
             };
-            let g_eff = if inclusion.is_infinite() { g } else { g + phi / (inclusion + coating) };
+            let g_eff = if inclusion.is_infinite() {
+                g
+            } else {
+                g + phi / (inclusion + coating)
+            };
             g_eff / g
         }
     }

@@ -105,7 +105,12 @@ impl BallGeometry {
                 wall_thickness,
                 cavity_pressure,
             } => {
-                check_range("sphere.geometry.wall_thickness", wall_thickness, radius / 50.0, 0.9 * radius)?;
+                check_range(
+                    "sphere.geometry.wall_thickness",
+                    wall_thickness,
+                    radius / 50.0,
+                    0.9 * radius,
+                )?;
                 check_range("sphere.geometry.cavity_pressure", cavity_pressure, 1.0e3, 1.0e7)
             }
             Self::Cored { core_radius, core } => {

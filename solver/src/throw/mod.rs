@@ -103,17 +103,29 @@ impl ThrowSpec {
             return bad("throw.max_skips", self.max_skips as f64, "must lie in [1, 10000]");
         }
         if !(0.0..45.0).contains(&self.min_landing_angle) {
-            return bad("throw.min_landing_angle", self.min_landing_angle, "must lie in [0, 45) degrees");
+            return bad(
+                "throw.min_landing_angle",
+                self.min_landing_angle,
+                "must lie in [0, 45) degrees",
+            );
         }
         if !(self.min_speed.is_finite() && self.min_speed >= 0.0) {
             return bad("throw.min_speed", self.min_speed, "must be finite and non-negative");
         }
         if let Some(d) = self.air_drag {
             if !(d.drag_coefficient.is_finite() && (0.0..=5.0).contains(&d.drag_coefficient)) {
-                return bad("throw.air_drag.drag_coefficient", d.drag_coefficient, "must lie in [0, 5]");
+                return bad(
+                    "throw.air_drag.drag_coefficient",
+                    d.drag_coefficient,
+                    "must lie in [0, 5]",
+                );
             }
             if !(d.air_density.is_finite() && (0.0..=10.0).contains(&d.air_density)) {
-                return bad("throw.air_drag.air_density", d.air_density, "must lie in [0, 10] kg/m^3");
+                return bad(
+                    "throw.air_drag.air_density",
+                    d.air_density,
+                    "must lie in [0, 10] kg/m^3",
+                );
             }
         }
         Ok(())
@@ -286,9 +298,8 @@ pub fn throw_with_closure(
     };
     let start_y = radius + eff.impact.clearance;
     let start_x = base.impact.start_x;
-    let rigid_energy = |vx: f64, vy: f64, w: f64, y: f64| {
-        0.5 * mass * (vx * vx + vy * vy) + 0.5 * spin_inertia * w * w + mass * g * y
-    };
+    let rigid_energy =
+        |vx: f64, vy: f64, w: f64, y: f64| 0.5 * mass * (vx * vx + vy * vy) + 0.5 * spin_inertia * w * w + mass * g * y;
     let v = base.impact.velocity();
     let initial_energy = rigid_energy(v[0], v[1], base.impact.spin, start_y);
     let mut impacts: Vec<Skip> = Vec::new();

@@ -166,12 +166,22 @@ impl DesignStudy {
             ));
         }
         if !a.core_radius.is_empty() && a.core_density.is_empty() {
-            return Err(invalid("axes.core_density", f64::NAN, "a cored ball needs core densities"));
+            return Err(invalid(
+                "axes.core_density",
+                f64::NAN,
+                "a cored ball needs core densities",
+            ));
         }
-        let mut base = Scenario::from_overrides(&serde_json::Value::Object(self.scenario.clone()))
-            .map_err(RunError::Scenario)?;
+        let mut base =
+            Scenario::from_overrides(&serde_json::Value::Object(self.scenario.clone())).map_err(RunError::Scenario)?;
         base.model = ModelKind::Rom;
-        let list = |v: &Vec<f64>| if v.is_empty() { vec![None] } else { v.iter().map(|&x| Some(x)).collect() };
+        let list = |v: &Vec<f64>| {
+            if v.is_empty() {
+                vec![None]
+            } else {
+                v.iter().map(|&x| Some(x)).collect()
+            }
+        };
         // Geometry variants: (wall, core radius, core G, core density).
         let mut geometries: Vec<[Option<f64>; 4]> = Vec::new();
         if self.include_solid || (a.wall_thickness.is_empty() && a.core_radius.is_empty()) {
@@ -226,13 +236,13 @@ impl DesignStudy {
                             s.validate().map_err(|e| {
                                 let at = format!("v0 {v0:?} beta {beta:?} spin {spin:?} G {g:?} geometry {geo:?}");
                                 match e {
-                                    ScenarioError::Invalid { field, value, reason } => RunError::Scenario(
-                                        ScenarioError::Invalid {
+                                    ScenarioError::Invalid { field, value, reason } => {
+                                        RunError::Scenario(ScenarioError::Invalid {
                                             field: format!("axes ({field})"),
                                             value,
                                             reason: format!("{reason} (at {at})"),
-                                        },
-                                    ),
+                                        })
+                                    }
                                     other => RunError::Scenario(other),
                                 }
                             })?;
@@ -281,7 +291,11 @@ impl DesignStudy {
 impl StudyRow {
     /// The value of `metric` (`skip_count` or `range`).
     pub fn metric(&self, metric: &str) -> f64 {
-        if metric == "range" { self.range } else { self.skip_count as f64 }
+        if metric == "range" {
+            self.range
+        } else {
+            self.skip_count as f64
+        }
     }
 }
 

@@ -37,10 +37,17 @@ pub fn trajectory_svg(report: &ThrowReport) -> String {
     for (i, p) in report.trajectory.iter().enumerate() {
         let _ = write!(d, "{}{:.1},{:.1} ", if i == 0 { "M" } else { "L" }, sx(p[1]), sy(p[2]));
     }
-    let _ = writeln!(s, r##"<path d="{d}" fill="none" stroke="#111827" stroke-width="1.2"/>"##);
+    let _ = writeln!(
+        s,
+        r##"<path d="{d}" fill="none" stroke="#111827" stroke-width="1.2"/>"##
+    );
     for imp in &report.impacts {
         let (cx, cy) = (sx(imp.x_contact), water_y);
-        let fill = if imp.outcome == Outcome::Skip { "#dc2626" } else { "white" };
+        let fill = if imp.outcome == Outcome::Skip {
+            "#dc2626"
+        } else {
+            "white"
+        };
         let _ = writeln!(
             s,
             r##"<circle cx="{cx:.1}" cy="{cy:.1}" r="3.5" fill="{fill}" stroke="#dc2626"/><text x="{cx:.1}" y="{:.1}" text-anchor="middle">{}</text>"##,
