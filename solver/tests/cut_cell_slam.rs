@@ -115,11 +115,7 @@ fn slam(cells_per_radius: usize) -> Vec<(f64, f64)> {
     // Mass: what the open sides passed is all that changed.
     let l = sim.water().ledger();
     let closed = l.water_mass + l.boundary_mass_out - l.boundary_mass_in + l.mass_flushed;
-    assert!(
-        (closed - m0).abs() < 1e-12 * m0,
-        "water mass off by {:.2e}",
-        (closed - m0) / m0
-    );
+    assert!((closed - m0).abs() < 1e-12 * m0, "water mass off by {:.2e}", (closed - m0) / m0);
     // Equal and opposite: the water's obstruction impulse is minus the sphere's.
     let cut = sim.cut_cell().unwrap().ledger();
     let wi = sim.water().obstruction_impulse();
@@ -160,10 +156,7 @@ fn check(cpr: usize) -> (f64, f64, f64) {
     let table = reference();
     let curve = binned(&slam(cpr), 0.05);
     for (x, c) in &curve {
-        eprintln!(
-            "R/{cpr}: h/R {x:.3}  C {c:.3}  reference {:.3}",
-            interpolate(&table, *x)
-        );
+        eprintln!("R/{cpr}: h/R {x:.3}  C {c:.3}  reference {:.3}", interpolate(&table, *x));
     }
     let (x_peak, c_peak) = curve
         .iter()
@@ -180,10 +173,7 @@ fn assert_reference(cpr: usize, (c_peak, x_peak, c_half): (f64, f64, f64)) {
         (0.07..=0.3).contains(&x_peak),
         "R/{cpr}: peak at h/R {x_peak}, expected 0.10-0.20"
     );
-    assert!(
-        (c_half - 0.55).abs() <= 0.15,
-        "R/{cpr}: C(0.5) = {c_half} vs 0.55 +- 0.15"
-    );
+    assert!((c_half - 0.55).abs() <= 0.15, "R/{cpr}: C(0.5) = {c_half} vs 0.55 +- 0.15");
 }
 
 #[test]

@@ -144,9 +144,6 @@ fn sphere_and_water_translating_together_keep_the_pressure() {
         sim.step(1.0).unwrap();
     }
     let dp = probe(&sim);
-    eprintln!(
-        "after {} steps: largest pressure change near the sphere {dp:.3e} Pa (of 1e4)",
-        sim.steps()
-    );
+    eprintln!("after {} steps: largest pressure change near the sphere {dp:.3e} Pa (of 1e4)", sim.steps());
     assert!(dp < 1e-3 * 1e4, "pressure changed by {dp:.3e} Pa");
 }

@@ -296,7 +296,7 @@ impl CelSimulation {
     pub fn sample(&self) -> Sample {
         let m = self.body.metrics();
         let led = self.body.ledger();
-
+        
         let f = self.coupling_force();
         let force = f[0].hypot(f[1]);
         let k = self.mirror;

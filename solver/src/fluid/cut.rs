@@ -460,7 +460,9 @@ pub fn obstruction_force(
 pub fn box_faces(fr: &SolidFractions, axis: usize) -> impl Iterator<Item = [usize; 3]> + '_ {
     let d = fr.face_dims(axis);
     let lo = fr.lo;
-    (0..d[2]).flat_map(move |k| (0..d[1]).flat_map(move |j| (0..d[0]).map(move |i| [lo[0] + i, lo[1] + j, lo[2] + k])))
+    (0..d[2]).flat_map(move |k| {
+        (0..d[1]).flat_map(move |j| (0..d[0]).map(move |i| [lo[0] + i, lo[1] + j, lo[2] + k]))
+    })
 }
 
 /// Item 1 of the module docs on the velocities after the momentum pass: each integrated face
@@ -581,20 +583,12 @@ pub fn cell_update(
         let v_lo = if f_lo > 0.0 {
             // The low side of the box's first cell is closed here (see `box_cells`) when
             // c[a] == 0, and a closed face carries no flux.
-            if c[a] == 0 {
-                0.0
-            } else {
-                f_lo * limit[ci - cell_stride(n, a)][0]
-            }
+            if c[a] == 0 { 0.0 } else { f_lo * limit[ci - cell_stride(n, a)][0] }
         } else {
             f_lo * s_me
         };
         let v_hi = if f_hi < 0.0 {
-            if c[a] + 1 == n[a] {
-                0.0
-            } else {
-                f_hi * limit[ci + cell_stride(n, a)][0]
-            }
+            if c[a] + 1 == n[a] { 0.0 } else { f_hi * limit[ci + cell_stride(n, a)][0] }
         } else {
             f_hi * s_me
         };

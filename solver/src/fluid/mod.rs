@@ -353,17 +353,8 @@ impl Fluid {
     pub fn obstruction_force(&self, fr: &SolidFractions, axis: Axis, f: [usize; 3]) -> Option<f64> {
         let h = self.grid.h;
         let m_tiny = DRY_FACE_FRACTION * self.eos.rho0 * h * h * h;
-        cut::obstruction_force(
-            fr,
-            self.grid.n,
-            h,
-            m_tiny,
-            &self.buf.mass,
-            &self.buf.pmom,
-            axis.index(),
-            f,
-        )
-        .map(|(force, _)| force)
+        cut::obstruction_force(fr, self.grid.n, h, m_tiny, &self.buf.mass, &self.buf.pmom, axis.index(), f)
+            .map(|(force, _)| force)
     }
 
     /// Remove the water from a body's volume, for a body placed in the water at the start:
@@ -380,11 +371,7 @@ impl Fluid {
             }
             let alpha = self.buf.frac[ci];
             let water = alpha.min(theta);
-            let mass = if alpha > 0.0 {
-                self.buf.mass[ci] * water / alpha
-            } else {
-                0.0
-            };
+            let mass = if alpha > 0.0 { self.buf.mass[ci] * water / alpha } else { 0.0 };
             self.buf.mass[ci] = mass;
             let (f, r, p, st) = if theta > 0.0 {
                 classify(&self.eos, theta * v, mass, water / theta)
