@@ -435,8 +435,9 @@ fn thin_shell_between_plates_follows_reissner() {
 }
 
 /// As the cavity shrinks the hollow ball's plate force rises to the solid ball's: at the same
-/// approach the force grows with the wall, and a wall of 0.9 R is within 10 % of solid.
-/// Several minutes: run with `--ignored`.
+/// approach the force grows with the wall, and a wall of 0.9 R is within 10 % of solid
+/// (measured: 0.13495 N against 0.13494 N). 17 minutes on the loaded 2-core machine: run
+/// with `--ignored`.
 #[test]
 #[ignore]
 fn hollow_ball_tends_to_the_solid_ball_as_the_cavity_shrinks() {
