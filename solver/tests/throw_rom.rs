@@ -212,3 +212,37 @@ fn shipped_design_studies_run() {
         }
     }
 }
+
+/// `[sphere.geometry]`: a solid ball serialises without it (input hashes of solid scenarios
+/// unchanged), hollow and cored balls parse from TOML, bad values name the field, and a rigid
+/// core is refused by the FE ball naming the field.
+#[test]
+fn sphere_geometry_in_the_scenario() {
+    let solid = Scenario::default();
+    assert!(!solid.canonical_json().contains("geometry"));
+    let hollow = Scenario::from_toml_str(
+        "[sphere.geometry]\nkind = \"hollow\"\nwall_thickness = 0.004\n",
+    )
+    .unwrap();
+    assert!(hollow.canonical_json().contains("\"wall_thickness\":0.004"));
+    assert_ne!(hollow.input_hash(), solid.input_hash());
+    let (ball, materials, gas) = hollow.sphere.fe_ball().unwrap();
+    assert_eq!(materials.len(), 1);
+    assert!(gas.is_some() && !ball.mesh.cavity_faces.is_empty());
+    let e = Scenario::from_toml_str("[sphere.geometry]\nkind = \"hollow\"\nwall_thickness = 0.03\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("sphere.geometry.wall_thickness"), "{e}");
+    let cored = Scenario::from_toml_str(
+        "[sphere.geometry]\nkind = \"cored\"\ncore_radius = 0.01\ncore = { kind = \"rigid\", density = 7800.0 }\n",
+    )
+    .unwrap();
+    let e = cored.sphere.fe_ball().unwrap_err().to_string();
+    assert!(e.contains("sphere.geometry.core.kind"), "{e}");
+    let e = Scenario::from_toml_str(
+        "[sphere.geometry]\nkind = \"cored\"\ncore_radius = 0.01\ncore = { kind = \"elastomer\", shear_modulus = 1.0, density = 1000.0 }\n",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("sphere.geometry.core.shear_modulus"), "{e}");
+}

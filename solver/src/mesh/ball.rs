@@ -362,7 +362,7 @@ mod tests {
         // Solid plus cavity fill the polyhedral ball: outer surface volume by the same sum.
         let outer = -cavity_volume(&m.x, &m.y, &m.z, &m.surface_faces);
         assert!((vs + vc - outer).abs() < 1e-12 * outer, "{vs} + {vc} != {outer}");
-        assert_eq!(m.quality().worst_scaled_jacobian > 0.5, true);
+        assert!(m.quality().worst_scaled_jacobian > 0.5);
     }
 
     /// The cavity force is the volume's gradient: a finite difference of the volume.

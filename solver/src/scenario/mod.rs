@@ -191,9 +191,7 @@ impl SphereSpec {
     /// The FE ball of this sphere (half model, z >= 0, centred on the origin): mesh, layer
     /// materials (layer 0 the outer one, layer 1 a core) and cavity gas. A rigid core is
     /// refused (the FE ball takes elastomer cores), naming the field.
-    pub fn fe_ball(
-        &self,
-    ) -> Result<(crate::mesh::BallMesh, Vec<Elastomer>, Option<crate::fem::CavityGas>), ScenarioError> {
+    pub fn fe_ball(&self) -> Result<FeBall, ScenarioError> {
         let mesh = crate::mesh::BallMesh::generate(
             self.ball_layout(),
             self.radius,
@@ -231,6 +229,10 @@ impl SphereSpec {
         Ok((mesh, materials, self.geometry.cavity_gas()))
     }
 }
+
+/// The FE ball of a [`SphereSpec`]: the mesh with its layers, one material per layer (outer
+/// first) and the cavity gas of a hollow ball.
+pub type FeBall = (crate::mesh::BallMesh, Vec<Elastomer>, Option<crate::fem::CavityGas>);
 
 /// Which condition a face of the water box imposes (the seed's section 6, plus walls).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
