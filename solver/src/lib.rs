@@ -19,4 +19,5 @@ pub mod metrics;
 pub mod rom;
 pub mod run;
 pub mod scenario;
+pub mod throw;
 pub mod validation;

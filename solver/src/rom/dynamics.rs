@@ -124,8 +124,19 @@ impl ImpactDynamics {
         let factor = model.prony.instantaneous_factor();
         // Flattened side softened by the closure (the local flattening of the loaded bottom);
         // the elongated side keeps the pseudo-rigid stiffness of the free global mode.
-        let elastic =
-            ModalElasticity::with_compression_scale(&model.law, factor, volume, closure.flattening_stiffness_scale);
+        // A hollow or cored ball's flattening stiffness relative to the solid ball's
+        // ([`super::shell::geometry_stiffness_scale`]); the solid ball's is untouched.
+        let stiffness_volume = if sp.geometry.is_solid() {
+            volume
+        } else {
+            volume * super::shell::geometry_stiffness_scale(sp)
+        };
+        let elastic = ModalElasticity::with_compression_scale(
+            &model.law,
+            factor,
+            stiffness_volume,
+            closure.flattening_stiffness_scale,
+        );
         let bulk_modulus = model.bulk_modulus();
         let inertia = ModalInertia::new(
             mass,
@@ -147,7 +158,12 @@ impl ImpactDynamics {
             mass,
             radius: sp.radius,
             volume,
-            spin_inertia: 0.4 * mass * sp.radius * sp.radius,
+            // A hollow or cored ball's own moment of inertia; the solid ball's 2/5 m R^2.
+            spin_inertia: if sp.geometry.is_solid() {
+                0.4 * mass * sp.radius * sp.radius
+            } else {
+                sp.moment_of_inertia()
+            },
             gravity: s.gravity,
             rigid: sp.rigid,
             law: model.law.clone(),
