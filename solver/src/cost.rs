@@ -323,6 +323,7 @@ impl CostEstimate {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fem::LagrangianBody;
     use crate::run::{RunControl, run};
 
     fn cel() -> Scenario {

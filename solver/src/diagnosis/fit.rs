@@ -415,7 +415,7 @@ pub fn fit_joint(
         // Guard: keep the start if the iteration went astray (a non-finite step, a worse
         // point).
         let start_eval = problem.evaluate_many(std::slice::from_ref(&start)).remove(0);
-        if !(evaluation.nll <= start_eval.nll) {
+        if evaluation.nll.is_nan() || evaluation.nll > start_eval.nll {
             u = start;
             evaluation = start_eval;
         }

@@ -487,7 +487,7 @@ fn fly(
         st = next;
         t += h;
         steps += 1;
-        if steps % 20 == 0 {
+        if steps.is_multiple_of(20) {
             path.push([t, st[0], st[1]]);
         }
     }
