@@ -220,10 +220,7 @@ fn shipped_design_studies_run() {
 fn sphere_geometry_in_the_scenario() {
     let solid = Scenario::default();
     assert!(!solid.canonical_json().contains("geometry"));
-    let hollow = Scenario::from_toml_str(
-        "[sphere.geometry]\nkind = \"hollow\"\nwall_thickness = 0.004\n",
-    )
-    .unwrap();
+    let hollow = Scenario::from_toml_str("[sphere.geometry]\nkind = \"hollow\"\nwall_thickness = 0.004\n").unwrap();
     assert!(hollow.canonical_json().contains("\"wall_thickness\":0.004"));
     assert_ne!(hollow.input_hash(), solid.input_hash());
     let (ball, materials, gas) = hollow.sphere.fe_ball().unwrap();

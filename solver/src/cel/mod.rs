@@ -496,7 +496,7 @@ pub fn run_detailed(scenario: &Scenario, control: &RunControl, output: Option<&P
         time: sim.time(),
         message: "no samples".into(),
     })?;
-    let displaced = eff.water.density * eff.sphere.mass() / eff.sphere.density / sim.mirror();
+    let displaced = eff.water.density * eff.sphere.volume() / sim.mirror();
     let max_leak = diagnostics.iter().map(|d| d.leaked_mass).fold(0.0, f64::max);
     let m0 = sim.initial_water_mass();
     let mass_error = diagnostics
