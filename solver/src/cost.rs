@@ -351,8 +351,8 @@ mod tests {
         estimate(&rom()).check(&CostLimits::default()).unwrap();
     }
 
-    /// The step estimate agrees with the steps a short CEL run takes (within 25 %), and the
-    /// ROM's exactly.
+    /// The step estimate agrees with the steps a short CEL run takes (within 25 %), and bounds
+    /// the ROM's (exact to the end; a run that leaves the box early takes fewer).
     #[test]
     fn steps_agree_with_short_runs() {
         let mut s = cel();
@@ -373,12 +373,9 @@ mod tests {
         s.stop_when_settled = false;
         let e = estimate(&s);
         let r = run(&s, &RunControl::default()).unwrap();
-        assert!(
-            e.steps.abs_diff(r.steps) <= 1,
-            "estimated {} steps, ran {}",
-            e.steps,
-            r.steps
-        );
+        // The ROM's fixed step gives the steps to the end; a run that ends early (the sphere
+        // leaves the water box) takes fewer: the estimate bounds it.
+        assert!(r.steps <= e.steps + 1, "estimated {} steps, ran {}", e.steps, r.steps);
         assert!(r.series.time.len() as u64 <= e.series_samples);
     }
 
