@@ -23,7 +23,7 @@
 //! 2. *Volume fluxes* through a face are `a_f` times the plain ones (donor-acceptor on the
 //!    open part), `a_f = (a_o + a_n) / 2` the mean over the step (the body's volume sweeps
 //!    the face linearly in time, so the water a moving body pushes through a face and the
-//!    volume it leaves behind agree to second order); a face with `a_f = 0` is a wall.
+//!    volume it leaves behind agree to second order); a face with `a_f = 0` passes nothing.
 //! 3. *Positivity*: a cut cell sends at most the water it holds, `alpha theta_o` of `h^3`.
 //! 4. *Cell update.* The open volume's own strain: from the faces, `(dt/h) D` with
 //!    `D = sum_faces a_f u_out` (m/s), shared by water and void in proportion (equal
@@ -505,14 +505,7 @@ pub fn correct_momentum(
                 continue;
             }
             if let Some((force, m_f)) = obstruction_force(old, n, h, m_tiny, mass, p_mom, a, f) {
-                let fi = face_index(n, a, f);
-                if old.aperture_at(a, f) <= 0.0 {
-                    // A closed face is a wall: no flux crosses it, and it keeps no velocity of
-                    // its own (gravity alone would accelerate it without bound).
-                    v[fi] = 0.0;
-                } else {
-                    v[fi] -= dt * force / m_f;
-                }
+                v[face_index(n, a, f)] -= dt * force / m_f;
                 impulse[a] -= dt * force;
             }
         }
@@ -527,8 +520,7 @@ pub fn mean_aperture(old: &SolidFractions, new: &SolidFractions, axis: usize, f:
 }
 
 /// Item 2: the volume fluxes of the faces of the union box `lo..hi` times their mean
-/// apertures; a closed face (aperture 0) is a wall and keeps no velocity (it would otherwise
-/// carry what the dry-face extrapolation or gravity gave it).
+/// apertures (a closed face passes nothing, whatever its velocity).
 pub fn scale_fluxes(
     old: &SolidFractions,
     new: &SolidFractions,
@@ -536,19 +528,14 @@ pub fn scale_fluxes(
     hi: [usize; 3],
     n: [usize; 3],
     flux: [&mut [f64]; 3],
-    vel: [&mut [f64]; 3],
 ) {
-    for (a, (fl, v)) in flux.into_iter().zip(vel).enumerate() {
+    for (a, fl) in flux.into_iter().enumerate() {
         let mut top = hi;
         top[a] = (top[a] + 1).min(n[a] + 1);
         for f in box_cells(lo, top) {
             let ap = mean_aperture(old, new, a, f);
             if ap != 1.0 {
-                let fi = face_index(n, a, f);
-                fl[fi] *= ap;
-                if ap <= 0.0 {
-                    v[fi] = 0.0;
-                }
+                fl[face_index(n, a, f)] *= ap;
             }
         }
     }

@@ -576,7 +576,7 @@ impl Fluid {
             self.max_speed[2] = r2?;
             if let Some((old, new)) = cut_fr {
                 let (lo, hi) = cut::union_box(old, new, n);
-                cut::scale_fluxes(old, new, lo, hi, n, [fl0, fl1, fl2], [v0, v1, v2]);
+                cut::scale_fluxes(old, new, lo, hi, n, [fl0, fl1, fl2]);
             }
         }
 
