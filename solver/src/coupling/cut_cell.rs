@@ -56,8 +56,6 @@ struct Geometry {
     pieces: Vec<Piece>,
     sorted: Vec<Piece>,
     start: Vec<u32>,
-    /// Per box cell: surface area inside (m^2).
-    cell_area: Vec<f64>,
     /// Per box cell: sum S_y (y_c - y_bottom) (m^3), scratch.
     moment: Vec<f64>,
     /// Next free slot per cell while sorting, scratch.
@@ -313,8 +311,6 @@ fn clip_surface<B: LagrangianBody + ?Sized>(body: &B, grid: &Grid, out: &mut Geo
     let nc = dims[0] * dims[1] * dims[2];
     out.moment.clear();
     out.moment.resize(nc, 0.0);
-    out.cell_area.clear();
-    out.cell_area.resize(nc, 0.0);
     out.pieces.clear();
     if nc == 0 {
         out.start.clear();
@@ -374,7 +370,6 @@ fn clip_surface<B: LagrangianBody + ?Sized>(body: &B, grid: &Grid, out: &mut Geo
                             sf[k] += s[k];
                         }
                         out.moment[li] += s[1] * (c[1] - y0);
-                        out.cell_area[li] += area;
                         let l = barycentric(c, a, b, m);
                         let mut w = [0.25 * l[2]; 4];
                         w[t] += l[0];
