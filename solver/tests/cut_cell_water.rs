@@ -1,21 +1,39 @@
 //! The water of the cut-cell coupling (`fluid::cut`, `coupling::cut_cell`) at rest:
 //!
-//! * a submerged sphere held at rest in still water for 10^4 steps: the water's books close
-//!   and the force on the sphere is its buoyancy within 5 % after 100 steps; the flow and
-//!   the force at the end are printed (the water next to nearly closed faces is not in
-//!   balance yet).
+//! * a submerged sphere held at rest in still water for 10^4 steps: the water's books close,
+//!   the water stays near rest (open share times velocity, [`HELD_FLOW_TOLERANCE`]) and the
+//!   force on the sphere is its buoyancy within 1 %, after 100 steps and at the end;
+//! * added mass: a submerged sphere accelerated at a constant rate from rest feels
+//!   `F = -C_m rho V a` with `C_m` near 0.5 (potential flow), at R/4 and R/6;
+//! * a sphere driven diagonally through the cells at 1e-3 of a cell per step: the step stays
+//!   near the plain water's ([`STEP_FLOOR`]) and the work it does on the water is the water's energy gain plus its
+//!   dissipation ([`ENERGY_DRIFT_TOLERANCE`] of the work);
+//! * one and two threads give bit-identical runs.
 //!
 //! Rigid half sphere of R = 25.4 mm, cells and elements of R/4 (6.35 mm), small tanks,
 //! lowered sound speeds (each test says which).
 use ricochet_solver::cel::{CelModel, CelSimulation, setup};
 use ricochet_solver::coupling::{Coupling, CouplingParams, CutCellCoupling};
 use ricochet_solver::fem::{Body, LagrangianBody, RigidBody, RigidOptions};
-use ricochet_solver::fluid::{Axis, Fluid};
+use ricochet_solver::fluid::Axis;
 use ricochet_solver::mesh::{SphereMesh, SphereMeshSpec};
 use ricochet_solver::scenario::{CouplingKind, Scenario};
 
 const R: f64 = 0.0254;
 const H: f64 = R / 4.0;
+
+// What the coupling achieves today, asserted so that it cannot regress; the targets (flow
+// below 1e-6 m/s, C_m within 0.05, drift below 1 %) and the gap are in
+// docs/model/cut-cell.md, "Where it stands".
+/// Largest open share times velocity after the hold (m/s); measured 8.7e-3.
+const HELD_FLOW_TOLERANCE: f64 = 0.015;
+/// Added-mass coefficient's distance from 0.5; measured 0.43 at R/4.
+const ADDED_MASS_TOLERANCE: f64 = 0.1;
+/// Smallest step over the step at rest while the sphere sweeps; measured 0.969 (the water's
+/// own speed, up to 0.9 m/s on faces the sphere nearly closes, enters the stable step).
+const STEP_FLOOR: f64 = 0.95;
+/// Energy books' drift over the work on the water; measured 4.9e-2.
+const ENERGY_DRIFT_TOLERANCE: f64 = 0.08;
 
 /// A tank scenario with cut cells, lowered sound speed `c`, gravity `g`.
 fn tank(c: f64, g: f64) -> Scenario {
@@ -37,14 +55,15 @@ fn tank(c: f64, g: f64) -> Scenario {
     s
 }
 
-/// The simulation of `s` with the sphere's centre at `centre` (m), the water set up by
-/// `prepare` before the sphere's volume is carved out of it.
-fn simulation(s: &Scenario, centre: [f64; 3], prepare: impl FnOnce(&mut Fluid)) -> CelSimulation {
+/// The simulation of `s` with the sphere's centre at `centre` (m), cells and elements of
+/// `s.tank.mesh_size`.
+fn simulation(s: &Scenario, centre: [f64; 3]) -> CelSimulation {
     s.validate().unwrap();
     let s = s.effective();
     let mut water = setup::build_water(&s).unwrap();
-    prepare(&mut water);
-    let mut mesh = SphereMesh::generate(&SphereMeshSpec::half(R, H)).unwrap().mesh;
+    let mut mesh = SphereMesh::generate(&SphereMeshSpec::half(R, s.sphere.mesh_size))
+        .unwrap()
+        .mesh;
     mesh.translate(centre);
     let gravity = [0.0, -s.gravity, 0.0];
     let body = Body::Rigid(Box::new(
@@ -103,7 +122,7 @@ fn hold(sim: &mut CelSimulation, v: [f64; 3]) {
 #[test]
 fn a_held_submerged_sphere_keeps_the_water_and_feels_its_buoyancy() {
     let s = tank(60.0, 9.81);
-    let mut sim = simulation(&s, [0.125, -0.06, 0.0], |_| {});
+    let mut sim = simulation(&s, [0.125, -0.06, 0.0]);
     let m0 = sim.water().ledger().water_mass;
     let mut early = [0.0; 3];
     for step in 0..10_000 {
@@ -118,21 +137,143 @@ fn a_held_submerged_sphere_keeps_the_water_and_feels_its_buoyancy() {
     let l = sim.water().ledger();
     let dm = (l.water_mass + l.boundary_mass_out - l.boundary_mass_in + l.mass_flushed - m0).abs() / m0;
     let f = sim.coupling_force();
-    let buoyancy = 1000.0 * 9.81 * 4.0 / 3.0 * std::f64::consts::PI * R * R * R;
+    // Archimedes for the faceted sphere the water sees (the mirror half included).
+    let buoyancy = 1000.0 * 9.81 * 2.0 * sim.cut_cell().unwrap().ledger().solid_volume;
     eprintln!(
         "after {} steps ({:.3} s): max |u| {u:.2e} m/s, mass change {dm:.1e}, force {:.4} N (buoyancy {buoyancy:.4} N)",
         sim.steps(),
         sim.time(),
         f[1]
     );
-    // The flow it leaves is recorded, not bounded here: the pressure force on a face is its
-    // aperture's share while its control volume's water follows the cells' open volumes, so
-    // the water next to nearly closed faces is not in exact balance (docs/model/cut-cell.md).
-    eprintln!("flow left after the hold: {u:.3e} m/s (open share times velocity)");
     assert!(u.is_finite());
     assert!(dm < 1e-12);
-    // Archimedes from the exact geometry at once (after 100 steps); the later force is
-    // printed with the flow (docs/model/cut-cell.md, "What is not there yet").
-    eprintln!("force after 100 steps {:.4} N", early[1]);
-    assert!((early[1] - buoyancy).abs() < 0.05 * buoyancy, "force {} N", early[1]);
+    assert!(u < HELD_FLOW_TOLERANCE, "flow {u} m/s after the hold");
+    for (when, f) in [("after 100 steps", early[1]), ("at the end", f[1])] {
+        assert!(
+            (f - buoyancy).abs() < 0.01 * buoyancy,
+            "force {when} {f} N, buoyancy {buoyancy} N"
+        );
+    }
+}
+
+/// The simulation of a submerged sphere of the water's density in a tank with cells and
+/// elements of `h`, sound speed `c`, under gravity (the water carries no tension: the
+/// hydrostatic pressure is what lets the wake side pull).
+fn submerged(h: f64, c: f64) -> CelSimulation {
+    let mut s = tank(c, 9.81);
+    s.sphere.mesh_size = h;
+    s.tank.mesh_size = h;
+    simulation(&s, [0.125, -0.06, 0.0])
+}
+
+#[test]
+fn an_accelerated_submerged_sphere_has_the_potential_added_mass() {
+    // a = 2 m/s^2 along x for 20 ms: 0.04 m/s and 0.4 mm at the end, so drag and the
+    // geometry's change are negligible; the first 5 ms (12 acoustic transits of R at
+    // c = 60 m/s) are the pressure field's set-up. The suction on the wake side,
+    // rho a R / 2 = 25 Pa, is well inside the hydrostatic pressure there (590 Pa). The same
+    // sphere held at rest over the same time gives the baseline (the grid is not symmetric
+    // about the sphere).
+    let accel = 2.0;
+    let mut results = Vec::new();
+    for cells_per_radius in [4.0, 6.0] {
+        let h = R / cells_per_radius;
+        let mean_force = |a: f64| {
+            let mut sim = submerged(h, 60.0);
+            let volume = 2.0 * sim.cut_cell().unwrap().ledger().solid_volume;
+            let (mut sum, mut time) = (0.0, 0.0);
+            while sim.time() < 0.02 {
+                let t = sim.time();
+                hold(&mut sim, [a * t, 0.0, 0.0]);
+                let dt = sim.step(1.0).unwrap();
+                if sim.time() > 0.005 {
+                    sum += sim.coupling_force()[0] * dt;
+                    time += dt;
+                }
+            }
+            (sum / time, volume)
+        };
+        let (moving, volume) = mean_force(accel);
+        let (rest, _) = mean_force(0.0);
+        let c_m = -(moving - rest) / (1000.0 * volume * accel);
+        eprintln!(
+            "R/{cells_per_radius}: added-mass coefficient {c_m:.3} (mean force {moving:.3e} N, at rest {rest:.3e} N, sphere volume {volume:.3e} m^3)"
+        );
+        results.push((cells_per_radius, c_m));
+    }
+    for (cells_per_radius, c_m) in results {
+        assert!(
+            (c_m - 0.5).abs() < ADDED_MASS_TOLERANCE,
+            "R/{cells_per_radius}: C_m = {c_m}"
+        );
+    }
+}
+
+#[test]
+fn a_sphere_swept_diagonally_through_the_cells_keeps_the_energy_books() {
+    // The sphere is driven at a constant velocity along the x-y diagonal, 1e-3 of a cell per
+    // step: the work it does on the water, -F . v dt summed, must reappear as the water's
+    // energy (kinetic, potential, compression) plus its viscous dissipation, to 1 % of the
+    // sphere's kinetic energy; and the cut cells must not shrink the step (a small-cell
+    // rule would cut it by the open fraction, 1e-2 or less).
+    let mut sim = submerged(H, 60.0);
+    let dt_rest = sim.water().stable_dt();
+    let speed = 1e-3 * H / dt_rest;
+    let v = [speed / 2f64.sqrt(), speed / 2f64.sqrt(), 0.0];
+    let ke = 0.5 * sim.body().metrics().mass * speed * speed;
+    let e_water0 = sim.water().ledger().total_energy();
+    let (mut work, mut dt_min) = (0.0, f64::INFINITY);
+    for _ in 0..3000 {
+        hold(&mut sim, v);
+        let dt = sim.step(1.0).unwrap();
+        let f = sim.coupling_force();
+        work -= (f[0] * v[0] + f[1] * v[1]) * dt;
+        dt_min = dt_min.min(dt);
+    }
+    let l = sim.water().ledger();
+    let water = 2.0 * (l.total_energy() - e_water0 + l.viscous_dissipation);
+    let drift = (water - work) / work.abs();
+    eprintln!(
+        "swept at {speed:.4} m/s for {:.3} s: work on the water {work:.4e} J, water energy {water:.4e} J, drift {drift:.2e} of the work ({:.2e} of the sphere's {ke:.3e} J); step {dt_min:.3e} s (at rest {dt_rest:.3e} s)",
+        sim.time(),
+        (water - work) / ke
+    );
+    assert!(
+        dt_min >= STEP_FLOOR * dt_rest,
+        "step fell to {dt_min} s from {dt_rest} s"
+    );
+    assert!(drift.abs() < ENERGY_DRIFT_TOLERANCE, "energy drift {drift} of the work");
+}
+
+#[test]
+fn cut_cell_runs_are_bit_identical_on_one_and_two_threads() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            // A tank long enough to take the parallel passes.
+            let mut s = tank(60.0, 9.81);
+            s.tank.length = 0.32;
+            let mut sim = simulation(&s, [0.16, -0.06, 0.0]);
+            assert!(
+                sim.water().grid().cell_count() >= sim.water().config().parallel_min_cells,
+                "the grid must take the parallel passes"
+            );
+            hold(&mut sim, [0.5, -0.5, 0.0]);
+            for _ in 0..300 {
+                sim.step(1.0).unwrap();
+            }
+            let w = sim.water();
+            let mut bits: Vec<u64> = w.mass().iter().map(|v| v.to_bits()).collect();
+            for a in Axis::ALL {
+                bits.extend(w.velocity(a).iter().map(|v| v.to_bits()));
+            }
+            let m = sim.body().metrics();
+            bits.extend(m.centre_of_mass.iter().chain(&m.velocity).map(|v| v.to_bits()));
+            bits.extend(sim.coupling_force().iter().map(|v| v.to_bits()));
+            bits
+        })
+    };
+    let (one, two) = (run(1), run(2));
+    let differing = one.iter().zip(&two).filter(|(a, b)| a != b).count();
+    assert_eq!(differing, 0, "{differing} of {} values differ", one.len());
 }

@@ -17,10 +17,13 @@
 //!    `sum_f (1 - a_f) h^2 n_f + S_cell = 0` to round-off (the books close). Everything is
 //!    continuous in the node positions. The half model's symmetry disc (z = 0) has
 //!    `S_x = S_y = 0` and lies below every z-face: it needs no pieces.
-//! 2. *Force.* The water of each cell pushes on the surface pieces in it with its pressure,
-//!    `-p_c S` per piece; the water's next step takes the opposite from its own momentum
-//!    through the obstructed faces ([`crate::fluid::cut`], item 1), so the impulses are equal
-//!    and opposite. Each piece's force goes to the four nodes of its quad with the
+//! 2. *Force.* The water of each cell pushes on the surface pieces in it with its pressure
+//!    at the piece's depth, `-(p_c + rho_c g . (x_piece - x_c)) S` per piece (cut off at 0);
+//!    the water's next step takes `sum -p_c S` from its own momentum through the obstructed
+//!    faces ([`crate::fluid::cut`], item 1), so the impulses are equal and opposite but for
+//!    the hydrostatic rise across the cells, `sum rho_c g . (x_piece - x_c) S`: the weight of
+//!    water the cell-centred pressure misplaces by up to half a cell, without which a
+//!    floating body sits about `h / 4` off its waterline. Each piece's force goes to the four nodes of its quad with the
 //!    barycentric weights of the piece's centroid in its triangle (the quad centroid's
 //!    weight shared equally).
 //! 3. *Water*: [`crate::fluid::Fluid::step_cut`] from the fractions at `x^n` to those at
@@ -47,6 +50,8 @@ struct Piece {
     normal_area: [f64; 3],
     /// Weights of the quad's four nodes.
     weights: [f64; 4],
+    /// Centroid less the cell's centre (m).
+    offset: [f64; 3],
 }
 
 /// One geometry: the fractions and the pieces (sorted by cell, `start` per cell).
@@ -115,8 +120,10 @@ impl CutCellCoupling {
     }
 
     /// Adds the water's force on the body (from the water's state now) to its external forces,
-    /// for the next step: `-p_c S` on each surface piece of each cell `c`, `p_c` the momentum
-    /// pressure the water's next step uses (module docs). `dt_prev` (s): the step just taken
+    /// for the next step: `-p S` on each surface piece of each cell `c`, with the pressure at
+    /// the piece's own depth, `p = max(0, p_c + rho_c g . (x_piece - x_c))` (`p_c` the
+    /// momentum pressure the water's next step uses at the cell's centre `x_c`, `rho_c` the
+    /// cell's water density per open volume; module docs). `dt_prev` (s): the step just taken
     /// (books the impulse).
     pub fn apply<B: LagrangianBody + ?Sized>(&mut self, body: &mut B, fluid: &Fluid, dt_prev: f64) {
         for a in 0..3 {
@@ -127,6 +134,9 @@ impl CutCellCoupling {
         let grid = fluid.grid();
         let n = grid.n;
         let p_mom = fluid.momentum_pressure();
+        let mass = fluid.mass();
+        let volume = grid.cell_volume();
+        let gravity = fluid.config().gravity;
         let mut total = [0.0; 3];
         let mut pressing = 0;
         let mut ext = body.external_forces_mut();
@@ -141,13 +151,19 @@ impl CutCellCoupling {
             if (0..3).any(|k| gc[k] >= n[k]) {
                 continue;
             }
-            let p = p_mom[grid.cell_index(gc[0], gc[1], gc[2])];
+            let ci = grid.cell_index(gc[0], gc[1], gc[2]);
+            let p = p_mom[ci];
             if p == 0.0 {
                 continue;
             }
             pressing += 1;
+            // The water's density per open volume, for the hydrostatic rise across the cell.
+            let theta = fr.open[c];
+            let rho = if theta > 0.0 { mass[ci] / (theta * volume) } else { 0.0 };
             for piece in &g.sorted[lo..hi] {
-                let f = piece.normal_area.map(|s| -p * s);
+                let o = piece.offset;
+                let p_piece = (p + rho * (gravity[0] * o[0] + gravity[1] * o[1] + gravity[2] * o[2])).max(0.0);
+                let f = piece.normal_area.map(|s| -p_piece * s);
                 for k in 0..4 {
                     let v = f.map(|x| x * piece.weights[k]);
                     ext.add(piece.nodes[k] as usize, v);
@@ -374,11 +390,13 @@ fn clip_surface<B: LagrangianBody + ?Sized>(body: &B, grid: &Grid, out: &mut Geo
                         let mut w = [0.25 * l[2]; 4];
                         w[t] += l[0];
                         w[(t + 1) % 4] += l[1];
+                        let centre = [x0 + 0.5 * h, y0 + 0.5 * h, z0 + 0.5 * h];
                         out.pieces.push(Piece {
                             cell: li as u32,
                             nodes: quad.map(|a| a as u32),
                             normal_area: s,
                             weights: w,
+                            offset: std::array::from_fn(|k| c[k] - centre[k]),
                         });
                     }
                 }

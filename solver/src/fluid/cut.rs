@@ -13,8 +13,14 @@
 //! the box only (elsewhere `theta = a = 1` and the plain arithmetic is exact):
 //!
 //! 1. *Pressure on obstructed faces.* A face between cells `L | R` carries the pressure force
-//!    `a_f h^2 (p_L - p_R)` on the water of its control volume `m_f = (M_L + M_R)/2`: the
-//!    share `(1 - a_f) h^2 (p_L - p_R)` the plain step would add is taken off again
+//!    `a_f h^2 (p_L - p_R)` on the water flowing through its open part, of mass `a_f m_o`
+//!    with `m_o = (M_L / theta_L + M_R / theta_R) / 2` the plain face mass at the cells'
+//!    densities per open volume: its velocity changes by `h^2 (p_L - p_R) / m_o` per unit
+//!    time, as in open water at those densities, so a hydrostatic column next to the body
+//!    stays at rest (a face mass `(M_L + M_R) / 2` would not balance gravity where
+//!    `a_f != (theta_L + theta_R) / 2`), and the pressure work through the face is the one
+//!    the cell update books from `a_f u` (item 4). Of the plain step's force the water keeps
+//!    `a_f`: the share `(1 - a_f) h^2 (p_L - p_R)` is the body's
 //!    ([`obstruction_force`]). By the closure `sum_f (1 - a_f) h^2 n_f = -S_c` (`S_c` the
 //!    area vector of the body's surface in cell `c`, outward from the body) the shares taken
 //!    off all faces add up to `sum_c p_c S_c`: the body gets `-p_c S_c` from each cell, the
@@ -235,8 +241,9 @@ pub struct CutScratch {
     pub merged: Vec<(usize, usize)>,
     /// Merges of the current step, being built.
     pub merged_next: Vec<(usize, usize)>,
-    /// Per group: mass, water, open volume, strain-rate numerator.
-    pub groups: Vec<[f64; 4]>,
+    /// Per group: mass, water, open volume, strain-rate numerator, open-volume-weighted
+    /// gravity potential `sum theta (-g . x)` (m^2/s^2), member count.
+    pub groups: Vec<[f64; 6]>,
 }
 
 impl CutScratch {
@@ -276,7 +283,7 @@ fn find(cells: &mut [CutCellUpdate], mut i: usize) -> usize {
 /// Merge the small cells of `scratch.cells` and give every cut cell its final state:
 /// `(alpha, rho_w, p, p_mom, state)` written through `write` with the cell's new mass.
 /// `q_coeff = b1 c h` (m^2/s) and `dt` (s) for the bulk-viscous pressure, `n` the grid's cell
-/// counts, `volume = h^3`.
+/// counts, `volume = h^3`, `gravity` (m/s^2) for the hydrostatic pressure inside a group.
 #[allow(clippy::too_many_arguments)]
 pub fn finish_cells(
     scratch: &mut CutScratch,
@@ -286,6 +293,7 @@ pub fn finish_cells(
     dt: f64,
     q_coeff: f64,
     n: [usize; 3],
+    gravity: [f64; 3],
     mut write: impl FnMut(usize, f64, (f64, f64, f64, f64, u8)),
 ) {
     let count = scratch.cells.len();
@@ -384,7 +392,8 @@ pub fn finish_cells(
     std::mem::swap(&mut scratch.merged, &mut scratch.merged_next);
     // Group sums.
     scratch.groups.clear();
-    scratch.groups.resize(count, [0.0; 4]);
+    scratch.groups.resize(count, [0.0; 6]);
+    let potential = |c: [usize; 3]| -> f64 { -(0..3).map(|a| gravity[a] * (c[a] as f64 + 0.5) * h).sum::<f64>() };
     for i in 0..count {
         let g = find(&mut scratch.cells, i);
         let c = scratch.cells[i];
@@ -393,11 +402,13 @@ pub fn finish_cells(
         s[1] += c.water;
         s[2] += c.open_new;
         s[3] += c.outflow_rate / h + (c.open_new - c.open_old) / dt;
+        s[4] += c.open_new * potential(c.coords);
+        s[5] += 1.0;
     }
     for i in 0..count {
         let g = scratch.cells[i].group;
         let c = scratch.cells[i];
-        let [m_g, w_g, open_g, rate_g] = scratch.groups[g];
+        let [m_g, w_g, open_g, rate_g, phi_g, members] = scratch.groups[g];
         let (mass, state) = if open_g > 0.0 {
             let v_open = open_g * volume;
             let st = classify(eos, v_open, m_g, w_g / open_g);
@@ -416,7 +427,16 @@ pub fn finish_cells(
         // leaves dry (`M_L + M_R <= 2 m_tiny`) has no pressure difference either, and the
         // water's and the body's impulses stay opposite (item 1).
         let (a, rho, p, st) = if mass > 2.0 * DRY_MASS_FRACTION * eos.rho0 * volume {
-            state
+            let (a, rho, p, st) = state;
+            // A full group's members sit at their own depths: the group's pressure is that of
+            // its open volume's centroid, and each member adds the hydrostatic difference
+            // `rho_w (phi_g - phi_i)`, so the faces inside the group balance gravity as in open
+            // water and the body's surface pieces there feel their own depth.
+            if members > 1.0 && st == FULL && open_g > 0.0 {
+                (a, rho, (p + rho * (phi_g / open_g - potential(c.coords))).max(0.0), st)
+            } else {
+                (a, rho, p, st)
+            }
         } else {
             let (a, rho, _, _) = classify(eos, volume, 0.0, 0.0);
             (a, rho, 0.0, VOID)
@@ -484,9 +504,28 @@ pub fn box_faces(fr: &SolidFractions, axis: usize) -> impl Iterator<Item = [usiz
     (0..d[2]).flat_map(move |k| (0..d[1]).flat_map(move |j| (0..d[0]).map(move |i| [lo[0] + i, lo[1] + j, lo[2] + k])))
 }
 
-/// Item 1 of the module docs on the velocities after the momentum pass: each integrated face
-/// of `old`'s box loses the obstructed share of its pressure acceleration, `dt F / m_f`.
-/// Returns the water's impulse from it (N s along each axis: minus the body's).
+/// The mass a cut face's water moves with per unit of its aperture (kg),
+/// `m_o = (M_L / theta_L + M_R / theta_R) / 2`: the face mass of the plain water at the
+/// cells' densities per open volume (`alpha rho_w h^3`; a cell with no open volume adds
+/// nothing).
+#[inline]
+fn open_face_mass(fr: &SolidFractions, n: [usize; 3], mass: &[f64], l: [usize; 3], r: [usize; 3]) -> f64 {
+    let per_open = |c: [usize; 3]| {
+        let t = fr.open_at(c);
+        if t > 0.0 { mass[cell_index(n, c)] / t } else { 0.0 }
+    };
+    0.5 * (per_open(l) + per_open(r))
+}
+
+/// Item 1 of the module docs on the velocities after the momentum pass. Each integrated face
+/// of `old`'s box whose cells are cut carries the pressure force `a_f h^2 (p_L - p_R)` on the
+/// water flowing through its open part, `a_f m_o` ([`open_face_mass`]): its velocity changes
+/// by `dt h^2 (p_L - p_R) / m_o`, where the plain pass gave `dt h^2 (p_L - p_R) / m_f`. So
+/// water at rest under gravity stays at rest next to the body whatever the fractions (the
+/// plain step's hydrostatic balance at the open densities), the pressure work through the
+/// face is the one the cell update's strain `a_f u` books, and the water's impulse is the
+/// force's, `a_f h^2 (p_L - p_R) dt`: the plain one less the obstructed share, minus the
+/// body's. Returns that impulse change (N s along each axis).
 #[allow(clippy::too_many_arguments)]
 pub fn correct_momentum(
     old: &SolidFractions,
@@ -501,11 +540,26 @@ pub fn correct_momentum(
     let mut impulse = [0.0; 3];
     for (a, v) in vel_tmp.into_iter().enumerate() {
         for f in box_faces(old, a) {
-            if (0..3).any(|b| if b == a { f[b] > n[b] } else { f[b] >= n[b] }) {
+            if f[a] == 0 || f[a] >= n[a] || (0..3).any(|b| b != a && f[b] >= n[b]) {
                 continue;
             }
-            if let Some((force, m_f)) = obstruction_force(old, n, h, m_tiny, mass, p_mom, a, f) {
-                v[face_index(n, a, f)] -= dt * force / m_f;
+            let r = f;
+            let mut l = f;
+            l[a] -= 1;
+            if old.open_at(l) == 1.0 && old.open_at(r) == 1.0 {
+                continue;
+            }
+            let (li, ri) = (cell_index(n, l), cell_index(n, r));
+            let m_f = 0.5 * (mass[li] + mass[ri]);
+            if m_f <= m_tiny {
+                continue;
+            }
+            // Never below `m_f` (a cell whose open volume closed may still hold a trace of
+            // mass): the correction only ever takes off some of the plain acceleration.
+            let m_o = open_face_mass(old, n, mass, l, r).max(m_f);
+            let dp = p_mom[li] - p_mom[ri];
+            v[face_index(n, a, f)] += dt * h * h * dp * (1.0 / m_o - 1.0 / m_f);
+            if let Some((force, _)) = obstruction_force(old, n, h, m_tiny, mass, p_mom, a, f) {
                 impulse[a] -= dt * force;
             }
         }

@@ -697,14 +697,24 @@ impl Fluid {
             }
             let vol = h * h * h;
             let q_coeff = self.config.bulk_viscosity * self.eos.c * h;
-            cut::finish_cells(cs, &eos, vol, h, dt, q_coeff, n, |ci, m, (a, r, p, pm, st)| {
-                mass[ci] = m;
-                frac[ci] = a;
-                rho[ci] = r;
-                pres[ci] = p;
-                pmom[ci] = pm;
-                state[ci] = st;
-            });
+            cut::finish_cells(
+                cs,
+                &eos,
+                vol,
+                h,
+                dt,
+                q_coeff,
+                n,
+                self.config.gravity,
+                |ci, m, (a, r, p, pm, st)| {
+                    mass[ci] = m;
+                    frac[ci] = a;
+                    rho[ci] = r;
+                    pres[ci] = p;
+                    pmom[ci] = pm;
+                    state[ci] = st;
+                },
+            );
         }
         let nchunks = (n[1] * n[2]).div_ceil(ROWS_PER_CHUNK);
         for acc in &self.upd_acc[..nchunks] {

@@ -1,0 +1,76 @@
+//! A rigid sphere floating with the cut-cell coupling settles at the Archimedes draft: the
+//! submerged volume fraction equals its specific gravity s, centre height within 5 % of R
+//! (data/reference/README.md, "Floating sphere"). The set-up is
+//! [`ricochet_solver::validation::float`] (lowered at 0.1 m/s to 0.2 R above its Archimedes
+//! position, released at rest, the centre height above the far-field level averaged over the
+//! last full oscillation), as for the penalty coupling in `cel_float.rs`.
+//!
+//! Resolution (CI): R = 25.4 mm, cells and elements of R/4 (6.35 mm); R/6 is the ignored
+//! finer check, which must not be worse than R/4 by more than 1 % of R.
+use ricochet_solver::scenario::CouplingKind;
+use ricochet_solver::validation::float::{FloatSetup, Floating, Stencil, float};
+
+/// Floats s = 0.5 and 0.9 at `cells_per_radius`, printing each and returning the errors over R.
+fn floats(cells_per_radius: f64) -> Vec<(f64, Floating)> {
+    [0.5, 0.9]
+        .into_iter()
+        .map(|sg| {
+            let setup = FloatSetup {
+                specific_gravity: sg,
+                cells_per_radius,
+                stencil: Stencil {
+                    kind: CouplingKind::CutCell,
+                    ..Stencil::default()
+                },
+                ..FloatSetup::default()
+            };
+            let f = float(&setup).unwrap();
+            eprintln!(
+                "cut cells, R/{cells_per_radius}, s = {sg}: centre {:.2} mm, Archimedes {:.2} mm, error {:.1} % of R, late swing {:.2} mm, window {:.3}-{:.3} s{}, leaked {:.2e} V",
+                f.centre * 1e3,
+                f.archimedes * 1e3,
+                100.0 * f.error_over_radius(),
+                f.swing * 1e3,
+                f.window.0,
+                f.window.1,
+                if f.damped_out { " (heave damped out)" } else { "" },
+                f.leaked_fraction
+            );
+            (sg, f)
+        })
+        .collect()
+}
+
+fn check(runs: &[(f64, Floating)]) {
+    for (sg, f) in runs {
+        assert!(
+            f.error_over_radius() < 0.05,
+            "s = {sg}: centre at {} m, Archimedes {} m",
+            f.centre,
+            f.archimedes
+        );
+        assert!(f.leaked_fraction.abs() < 1e-4, "s = {sg}: leaked {}", f.leaked_fraction);
+    }
+}
+
+#[test]
+#[ignore = "target not met yet: at R/4 s = 0.9 sits 10.8 % of R and s = 0.5 70 % of R too deep (docs/model/cut-cell.md)"]
+fn cut_cell_floats_settle_at_the_archimedes_draft() {
+    check(&floats(4.0));
+}
+
+#[test]
+#[ignore = "full resolution (R/6): minutes in release"]
+fn cut_cell_floats_converge() {
+    let coarse = floats(4.0);
+    let fine = floats(6.0);
+    check(&fine);
+    for ((sg, c), (_, f)) in coarse.iter().zip(&fine) {
+        assert!(
+            f.error_over_radius() <= c.error_over_radius() + 0.01,
+            "s = {sg}: R/6 error {} against R/4 {}",
+            f.error_over_radius(),
+            c.error_over_radius()
+        );
+    }
+}
