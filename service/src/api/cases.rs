@@ -10,7 +10,7 @@ use axum::{Json, Router};
 
 use super::{ApiError, AppState, path_id, query};
 use crate::model::FieldError;
-use crate::store::{CaseDetail, CaseRow, Store};
+use crate::store::{CaseDetail, CaseRow, SERIES_BATCH, Store};
 
 /// The routes of this module.
 pub fn routes<S: Store>() -> Router<AppState<S>> {
@@ -178,6 +178,9 @@ pub async fn list_cases<S: Store>(
 }
 
 /// One case: resolved inputs, metrics, time series, attempts.
+///
+/// The series is streamed from its stored pieces as they are read, a batch at a time: a
+/// long series is never held whole (nor parsed) by the server.
 #[utoipa::path(
     get, path = "/api/cases/{id}", tag = "cases",
     params(("id" = i64, Path, description = "Case id")),
@@ -186,7 +189,52 @@ pub async fn list_cases<S: Store>(
 pub async fn get_case<S: Store>(
     State(st): State<AppState<S>>,
     id: Result<Path<String>, PathRejection>,
-) -> Result<Json<CaseDetail>, ApiError> {
+    q: Result<Query<HashMap<String, String>>, QueryRejection>,
+) -> Result<Response, ApiError> {
+    query(q, &[])?;
     let id = path_id(id)?;
-    Ok(Json(st.store.case(id).await?))
+    let (detail, series) = st.store.case_head(id).await?;
+    let mut head = serde_json::to_value(&detail).map_err(|e| ApiError::internal(e.to_string()))?;
+    if let Some(m) = head.as_object_mut() {
+        m.remove("time_series");
+    }
+    // `{...head fields..., "time_series": <series or null>}`
+    let mut text = head.to_string();
+    text.pop();
+    text.push_str(if text.ends_with('{') {
+        "\"time_series\":"
+    } else {
+        ",\"time_series\":"
+    });
+    let opening = futures_util::stream::iter([Ok::<_, std::io::Error>(text)]);
+    let store = st.store.clone();
+    let pieces = futures_util::stream::unfold(Some(0i64), move |from| {
+        let store = store.clone();
+        async move {
+            let from = from?;
+            let Some(result_id) = series else {
+                return Some((Ok("null}".to_owned()), None));
+            };
+            match store.series_chunks(result_id, from, SERIES_BATCH).await {
+                Ok(batch) => {
+                    let done = (batch.len() as i64) < SERIES_BATCH;
+                    let mut out = batch.concat();
+                    if done {
+                        out.push('}');
+                    }
+                    Some((Ok(out), (!done).then_some(from + SERIES_BATCH)))
+                }
+                Err(e) => {
+                    tracing::error!(case_id = id, "reading the series: {e}");
+                    Some((Err(std::io::Error::other(e.to_string())), None))
+                }
+            }
+        }
+    });
+    Ok((
+        StatusCode::OK,
+        [(header::CONTENT_TYPE, "application/json")],
+        axum::body::Body::from_stream(futures_util::StreamExt::chain(opening, pieces)),
+    )
+        .into_response())
 }

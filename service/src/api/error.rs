@@ -67,6 +67,11 @@ impl ApiError {
         ApiError::new(status, Some(&e.field), message)
     }
 
+    /// 500 for a fault of the server's own.
+    pub fn internal(message: impl Into<String>) -> ApiError {
+        ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, None, format!("internal error: {}", message.into()))
+    }
+
     /// 404.
     pub fn not_found(message: impl Into<String>) -> ApiError {
         ApiError::new(StatusCode::NOT_FOUND, None, message)

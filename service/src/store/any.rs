@@ -156,8 +156,12 @@ impl Store for AnyStore {
         delegate!(self, s => s.cases(sweep_id))
     }
 
-    async fn case(&self, case_id: i64) -> Result<CaseDetail, StoreError> {
-        delegate!(self, s => s.case(case_id))
+    async fn case_head(&self, case_id: i64) -> Result<(CaseDetail, Option<i64>), StoreError> {
+        delegate!(self, s => s.case_head(case_id))
+    }
+
+    async fn series_chunks(&self, result_id: i64, from: i64, count: i64) -> Result<Vec<String>, StoreError> {
+        delegate!(self, s => s.series_chunks(result_id, from, count))
     }
 
     async fn queue_counts(&self) -> Result<StateCounts, StoreError> {

@@ -406,8 +406,45 @@ pub trait Store: Clone + Send + Sync + 'static {
     /// The sweep's cases in order.
     fn cases(&self, sweep_id: i64) -> impl Future<Output = Result<Vec<CaseRow>, StoreError>> + Send;
 
-    /// One case with inputs, time series and attempts.
-    fn case(&self, case_id: i64) -> impl Future<Output = Result<CaseDetail, StoreError>> + Send;
+    /// One case with inputs and attempts but without its time series (`time_series` is
+    /// `None`), and the id of the result whose series pieces ([`Store::series_chunks`]) hold
+    /// the series, if it has one.
+    fn case_head(&self, case_id: i64) -> impl Future<Output = Result<(CaseDetail, Option<i64>), StoreError>> + Send;
+
+    /// Up to `count` pieces of a result's series (JSON text, at most [`SERIES_CHUNK`] bytes
+    /// each) from piece `from` on, in order; their concatenation is the series' JSON.
+    fn series_chunks(
+        &self,
+        result_id: i64,
+        from: i64,
+        count: i64,
+    ) -> impl Future<Output = Result<Vec<String>, StoreError>> + Send;
+
+    /// One case with inputs, time series and attempts (the series read whole: for callers
+    /// that need its values; the API streams it instead).
+    fn case(&self, case_id: i64) -> impl Future<Output = Result<CaseDetail, StoreError>> + Send {
+        async move {
+            let (mut detail, series) = self.case_head(case_id).await?;
+            if let Some(result_id) = series {
+                let mut text = String::new();
+                let mut from = 0;
+                loop {
+                    let pieces = self.series_chunks(result_id, from, SERIES_BATCH).await?;
+                    from += pieces.len() as i64;
+                    let last = (pieces.len() as i64) < SERIES_BATCH;
+                    pieces.iter().for_each(|p| text.push_str(p));
+                    if last {
+                        break;
+                    }
+                }
+                detail.time_series = Some(
+                    serde_json::from_str(&text)
+                        .map_err(|e| StoreError::Corrupt(format!("case {case_id}: stored series: {e}")))?,
+                );
+            }
+            Ok(detail)
+        }
+    }
 
     /// Cases in each state over the whole queue.
     fn queue_counts(&self) -> impl Future<Output = Result<StateCounts, StoreError>> + Send;
@@ -425,6 +462,30 @@ pub trait Store: Clone + Send + Sync + 'static {
     /// Workers seen at or after `seen_after` (ms), most recently started first, each with
     /// the running cases its slots hold.
     fn list_workers(&self, seen_after: i64) -> impl Future<Output = Result<Vec<WorkerRow>, StoreError>> + Send;
+}
+
+/// Largest piece of a stored series, bytes of JSON text.
+pub const SERIES_CHUNK: usize = 64 * 1024;
+
+/// Pieces read per query when a series is streamed or assembled.
+pub const SERIES_BATCH: i64 = 16;
+
+/// `text` cut into pieces of at most [`SERIES_CHUNK`] bytes, each ending on a character
+/// boundary, in order.
+pub fn series_pieces(text: &str) -> impl Iterator<Item = &str> {
+    let mut rest = text;
+    std::iter::from_fn(move || {
+        if rest.is_empty() {
+            return None;
+        }
+        let mut end = rest.len().min(SERIES_CHUNK);
+        while !rest.is_char_boundary(end) {
+            end -= 1;
+        }
+        let (piece, tail) = rest.split_at(end);
+        rest = tail;
+        Some(piece)
+    })
 }
 
 /// Attaches running cases to their workers: a case leased by `host:pid:slot` belongs to

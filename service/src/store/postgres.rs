@@ -42,6 +42,7 @@ use sqlx::postgres::{PgConnectOptions, PgPoolOptions};
 use sqlx::{ConnectOptions, Connection, PgConnection, PgPool, Row};
 
 use super::rows::{self, case_row, sweep_summary, u32_of, u64_of};
+use super::series_pieces;
 use super::{
     CancelSummary, CaseDetail, CaseRow, Claim, HeartbeatAck, Lease, StateCounts, Store, StoreError, SweepCreated,
     SweepSummary, WorkerInfo, WorkerRow,
@@ -505,10 +506,10 @@ impl Store for PostgresStore {
         // Another identical case may have stored this hash first: keep that one. (Under READ
         // COMMITTED the conflict check waits for a concurrent insert of the same hash, and the
         // next statement sees whichever row won.)
-        sqlx::query(
+        let inserted: Option<i64> = sqlx::query_scalar(
             "INSERT INTO results (input_hash, solver_version, outcome, energy_ratio, collision_time, deformation_time,
-               exit_speed, exit_angle, max_aspect_ratio, time_series, wall_time, created_at)
-             VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12) ON CONFLICT (input_hash) DO NOTHING",
+               exit_speed, exit_angle, max_aspect_ratio, wall_time, created_at)
+             VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11) ON CONFLICT (input_hash) DO NOTHING RETURNING id",
         )
         .bind(&hash)
         .bind(&output.solver_version)
@@ -519,11 +520,20 @@ impl Store for PostgresStore {
         .bind(m.exit_speed)
         .bind(m.exit_angle)
         .bind(m.max_aspect_ratio)
-        .bind(series)
         .bind(output.wall_time)
         .bind(now)
-        .execute(&mut *tx)
+        .fetch_optional(&mut *tx)
         .await?;
+        if let (Some(result_id), Some(text)) = (inserted, &series) {
+            for (seq, piece) in series_pieces(text).enumerate() {
+                sqlx::query("INSERT INTO series_chunks (result_id, seq, body) VALUES ($1, $2, $3)")
+                    .bind(result_id)
+                    .bind(seq as i64)
+                    .bind(piece)
+                    .execute(&mut *tx)
+                    .await?;
+            }
+        }
         let linked =
             sqlx::query("UPDATE cases SET result_id = r.id FROM results r WHERE r.input_hash = $1 AND cases.id = $2")
                 .bind(&hash)
@@ -706,10 +716,11 @@ impl Store for PostgresStore {
         rows.iter().map(case_row).collect()
     }
 
-    async fn case(&self, case_id: i64) -> Result<CaseDetail, StoreError> {
+    async fn case_head(&self, case_id: i64) -> Result<(CaseDetail, Option<i64>), StoreError> {
         let row = sqlx::query(&format!(
-            "SELECT {CASE_COLUMNS}, c.input, r.time_series FROM cases c LEFT JOIN results r ON r.id = c.result_id
-             WHERE c.id = $1"
+            "SELECT {CASE_COLUMNS}, c.input, c.result_id AS series_of,
+               EXISTS (SELECT 1 FROM series_chunks s WHERE s.result_id = c.result_id) AS has_series
+             FROM cases c LEFT JOIN results r ON r.id = c.result_id WHERE c.id = $1"
         ))
         .bind(case_id)
         .fetch_optional(&self.pool)
@@ -718,25 +729,25 @@ impl Store for PostgresStore {
             what: "case",
             id: case_id,
         })?;
-        let input: String = row.get("input");
-        let series: Option<String> = row.get("time_series");
-        let parse = |s: &str| serde_json::from_str(s).map_err(|e| StoreError::Corrupt(format!("case {case_id}: {e}")));
         let attempts = sqlx::query(
             "SELECT attempt, worker, started_at, finished_at, outcome, error FROM attempts WHERE case_id = $1
              ORDER BY id",
         )
         .bind(case_id)
         .fetch_all(&self.pool)
-        .await?
-        .iter()
-        .map(rows::attempt_row)
-        .collect();
-        Ok(CaseDetail {
-            row: case_row(&row)?,
-            input: parse(&input)?,
-            time_series: series.as_deref().map(parse).transpose()?,
-            attempts,
-        })
+        .await?;
+        rows::case_head(case_id, &row, &attempts)
+    }
+
+    async fn series_chunks(&self, result_id: i64, from: i64, count: i64) -> Result<Vec<String>, StoreError> {
+        Ok(sqlx::query_scalar(
+            "SELECT body FROM series_chunks WHERE result_id = $1 AND seq >= $2 ORDER BY seq LIMIT $3",
+        )
+        .bind(result_id)
+        .bind(from)
+        .bind(count)
+        .fetch_all(&self.pool)
+        .await?)
     }
 
     async fn queue_counts(&self) -> Result<StateCounts, StoreError> {

@@ -8,7 +8,7 @@ use sqlx::Row;
 use sqlx::postgres::PgRow;
 use sqlx::sqlite::SqliteRow;
 
-use super::{AttemptRow, CaseRow, RunningCase, StateCounts, StoreError, SweepSummary, WorkerInfo, WorkerRow};
+use super::{AttemptRow, CaseDetail, CaseRow, RunningCase, StateCounts, StoreError, SweepSummary, WorkerInfo, WorkerRow};
 use crate::lease::CaseState;
 use crate::model::{Metrics, Outcome};
 
@@ -155,6 +155,27 @@ pub(crate) fn attempt_row(row: &impl QueueRow) -> AttemptRow {
         outcome: row.opt_text("outcome"),
         error: row.opt_text("error"),
     }
+}
+
+/// A case without its series (columns `CASE_COLUMNS`, `input`, `series_of` and
+/// `has_series`) with its attempts; and the result whose series pieces hold its series.
+pub(crate) fn case_head<R: QueueRow>(
+    case_id: i64,
+    row: &R,
+    attempts: &[R],
+) -> Result<(CaseDetail, Option<i64>), StoreError> {
+    let input = serde_json::from_str(&row.text("input"))
+        .map_err(|e| StoreError::Corrupt(format!("case {case_id}: stored input: {e}")))?;
+    let series = row.opt_int("series_of").filter(|_| row.flag("has_series"));
+    Ok((
+        CaseDetail {
+            row: case_row(row)?,
+            input,
+            time_series: None,
+            attempts: attempts.iter().map(attempt_row).collect(),
+        },
+        series,
+    ))
 }
 
 /// A registered worker, without its running cases (columns `id, host, pid, slots, job,

@@ -18,6 +18,7 @@ use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, S
 use sqlx::{Row, SqliteConnection, SqlitePool};
 
 use super::rows::{self, case_row, sweep_summary, u32_of, u64_of};
+use super::series_pieces;
 use super::{
     CancelSummary, CaseDetail, CaseRow, Claim, HeartbeatAck, Lease, StateCounts, Store, StoreError, SweepCreated,
     SweepSummary, WorkerInfo, WorkerRow,
@@ -379,10 +380,10 @@ impl Store for SqliteStore {
             return Err(StoreError::LeaseLost { case_id: lease.case_id });
         };
         // Another identical case may have stored this hash first: keep that one.
-        sqlx::query(
+        let inserted = sqlx::query(
             "INSERT INTO results (input_hash, solver_version, outcome, energy_ratio, collision_time, deformation_time,
-               exit_speed, exit_angle, max_aspect_ratio, time_series, wall_time, created_at)
-             VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT (input_hash) DO NOTHING",
+               exit_speed, exit_angle, max_aspect_ratio, wall_time, created_at)
+             VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT (input_hash) DO NOTHING",
         )
         .bind(&hash)
         .bind(&output.solver_version)
@@ -393,14 +394,25 @@ impl Store for SqliteStore {
         .bind(m.exit_speed)
         .bind(m.exit_angle)
         .bind(m.max_aspect_ratio)
-        .bind(series)
         .bind(output.wall_time)
         .bind(now)
         .execute(&mut *tx)
-        .await?;
+        .await?
+        .rows_affected()
+            == 1;
         let result_id = result_for_hash(&mut tx, &hash)
             .await?
             .ok_or_else(|| StoreError::Corrupt(format!("result for {hash} vanished")))?;
+        if inserted && let Some(text) = &series {
+            for (seq, piece) in series_pieces(text).enumerate() {
+                sqlx::query("INSERT INTO series_chunks (result_id, seq, body) VALUES (?, ?, ?)")
+                    .bind(result_id)
+                    .bind(seq as i64)
+                    .bind(piece)
+                    .execute(&mut *tx)
+                    .await?;
+            }
+        }
         sqlx::query("UPDATE cases SET result_id = ? WHERE id = ?")
             .bind(result_id)
             .bind(lease.case_id)
@@ -590,10 +602,11 @@ impl Store for SqliteStore {
         rows.iter().map(case_row).collect()
     }
 
-    async fn case(&self, case_id: i64) -> Result<CaseDetail, StoreError> {
+    async fn case_head(&self, case_id: i64) -> Result<(CaseDetail, Option<i64>), StoreError> {
         let row = sqlx::query(&format!(
-            "SELECT {CASE_COLUMNS}, c.input, r.time_series FROM cases c LEFT JOIN results r ON r.id = c.result_id
-             WHERE c.id = ?"
+            "SELECT {CASE_COLUMNS}, c.input, c.result_id AS series_of,
+               EXISTS (SELECT 1 FROM series_chunks s WHERE s.result_id = c.result_id) AS has_series
+             FROM cases c LEFT JOIN results r ON r.id = c.result_id WHERE c.id = ?"
         ))
         .bind(case_id)
         .fetch_optional(&self.reader)
@@ -602,24 +615,24 @@ impl Store for SqliteStore {
             what: "case",
             id: case_id,
         })?;
-        let input: String = row.get("input");
-        let series: Option<String> = row.get("time_series");
-        let parse = |s: &str| serde_json::from_str(s).map_err(|e| StoreError::Corrupt(format!("case {case_id}: {e}")));
         let attempts = sqlx::query(
             "SELECT attempt, worker, started_at, finished_at, outcome, error FROM attempts WHERE case_id = ? ORDER BY id",
         )
         .bind(case_id)
         .fetch_all(&self.reader)
-        .await?
-        .iter()
-        .map(rows::attempt_row)
-        .collect();
-        Ok(CaseDetail {
-            row: case_row(&row)?,
-            input: parse(&input)?,
-            time_series: series.as_deref().map(parse).transpose()?,
-            attempts,
-        })
+        .await?;
+        rows::case_head(case_id, &row, &attempts)
+    }
+
+    async fn series_chunks(&self, result_id: i64, from: i64, count: i64) -> Result<Vec<String>, StoreError> {
+        Ok(sqlx::query_scalar(
+            "SELECT body FROM series_chunks WHERE result_id = ? AND seq >= ? ORDER BY seq LIMIT ?",
+        )
+        .bind(result_id)
+        .bind(from)
+        .bind(count)
+        .fetch_all(&self.reader)
+        .await?)
     }
 
     async fn queue_counts(&self) -> Result<StateCounts, StoreError> {
