@@ -275,6 +275,17 @@ pub trait Model: CaseRunner {
     /// that names none.
     fn default_shear_modulus(&self, scenario: &Map<String, Value>) -> f64;
 
+    /// The JSON Schema of the `scenario` overrides this model takes (without `model`, which
+    /// the document adds): by default the shape of [`Model::resolve_scenario`]'s defaults
+    /// ([`schema_of_value`]), every object closed to other keys.
+    fn scenario_schema(&self) -> Value {
+        let mut s = schema_of_value(&Value::Object(self.resolve_scenario(&Map::new()).unwrap_or_default()));
+        if let Some(p) = s.get_mut("properties").and_then(Value::as_object_mut) {
+            p.remove("model");
+        }
+        s
+    }
+
     /// Completes and checks one case: a model may write the case's values into the
     /// scenario so that what is stored and hashed is exactly what runs. Field paths are
     /// relative to the case (`v0`, `scenario.water.sound_speed`).
@@ -369,6 +380,27 @@ impl CaseRunner for ModelRegistry {
         match self.get(case.model()) {
             Some(model) => model.check_cost(case, limits),
             None => Ok(()),
+        }
+    }
+}
+
+/// The JSON Schema of values shaped like `v`: objects with `v`'s keys (each optional) and no
+/// others, arrays of items shaped like the first (any items when empty), integers, numbers,
+/// booleans, strings; `null` (an unset option) admits any value.
+pub fn schema_of_value(v: &Value) -> Value {
+    match v {
+        Value::Null => serde_json::json!({}),
+        Value::Bool(_) => serde_json::json!({"type": "boolean"}),
+        Value::Number(n) if n.is_f64() => serde_json::json!({"type": "number"}),
+        Value::Number(_) => serde_json::json!({"type": "integer"}),
+        Value::String(_) => serde_json::json!({"type": "string"}),
+        Value::Array(a) => match a.first() {
+            Some(first) => serde_json::json!({"type": "array", "items": schema_of_value(first)}),
+            None => serde_json::json!({"type": "array"}),
+        },
+        Value::Object(m) => {
+            let props: Map<String, Value> = m.iter().map(|(k, v)| (k.clone(), schema_of_value(v))).collect();
+            serde_json::json!({"type": "object", "properties": props, "additionalProperties": false})
         }
     }
 }

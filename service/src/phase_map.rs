@@ -82,8 +82,9 @@ impl Metric {
 /// Which stiffness to draw.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Stiffness {
-    /// The only one the sweep has (an error if it has several).
-    Only,
+    /// The sweep's first: its lowest modulus, or `rigid` when it has no other (the only
+    /// one, for a sweep with one stiffness).
+    First,
     /// The rigid-sphere cases.
     Rigid,
     /// The cases at this long-term shear modulus, Pa.
@@ -91,10 +92,10 @@ pub enum Stiffness {
 }
 
 impl Stiffness {
-    /// Parses a `shear_modulus` query value: a number in Pa, or `rigid`.
+    /// Parses a `shear_modulus` query value: a number in Pa, or `rigid`; absent: the first.
     pub fn parse(s: Option<&str>) -> Result<Stiffness, FieldError> {
         match s {
-            None | Some("") => Ok(Stiffness::Only),
+            None => Ok(Stiffness::First),
             Some("rigid") => Ok(Stiffness::Rigid),
             Some(x) => match x.parse::<f64>() {
                 Ok(g) if g.is_finite() && g > 0.0 => Ok(Stiffness::ShearModulus(g)),
@@ -166,15 +167,9 @@ pub fn build(
     stiffnesses.sort_by(|a, b| a.1.total_cmp(&b.1));
     let names: Vec<String> = stiffnesses.iter().map(|s| s.2.clone()).collect();
     let chosen = match stiffness {
-        Stiffness::Only => match names.as_slice() {
-            [one] => one.clone(),
-            [] => return Err(FieldError::new("sweep", "the sweep has no cases")),
-            many => {
-                return Err(FieldError::new(
-                    "shear_modulus",
-                    format!("the sweep has several stiffnesses ({}); choose one", many.join(", ")),
-                ));
-            }
+        Stiffness::First => match names.first() {
+            Some(first) => first.clone(),
+            None => return Err(FieldError::new("sweep", "the sweep has no cases")),
         },
         Stiffness::Rigid => "rigid".to_owned(),
         Stiffness::ShearModulus(g) => stiffnesses
@@ -491,7 +486,10 @@ mod tests {
             row(3, 20.7, 30.0, g, None),
             row(4, 12.7, 30.0, None, Some(Outcome::Sink)),
         ];
-        let e = build(1, "t", &cases, Metric::Outcome, Stiffness::Only).unwrap_err();
+        // None chosen: the lowest modulus (rigid comes last).
+        let first = build(1, "t", &cases, Metric::Outcome, Stiffness::First).unwrap();
+        assert_eq!(first.stiffness, "89170");
+        let e = build(1, "t", &cases, Metric::Outcome, Stiffness::ShearModulus(1e5)).unwrap_err();
         assert_eq!(e.field, "shear_modulus");
         let m = build(1, "t", &cases, Metric::Outcome, Stiffness::ShearModulus(89_170.0)).unwrap();
         assert_eq!(m.v0, vec![16.83, 20.7]);

@@ -26,6 +26,10 @@ const PER_CASE: [(&str, &str, &str); 4] = [
     ("sphere", "rigid", "rigid"),
 ];
 
+/// Top-level scenario values whose range in the solver's validation
+/// ([`Scenario::validate`]) is fixed: (key, lowest, highest).
+pub const SCENARIO_RANGES: [(&str, f64, f64); 2] = [("duration", 1e-6, 10.0), ("gravity", 0.0, 100.0)];
+
 /// One of the solver's models.
 #[derive(Debug, Clone, Copy)]
 pub struct SolverModel {
@@ -206,6 +210,28 @@ impl Model for SolverModel {
             Ok(Value::Object(m)) => Ok(m),
             _ => Err(FieldError::new("", "the scenario does not serialise to an object")),
         }
+    }
+
+    fn scenario_schema(&self) -> Value {
+        let defaults = serde_json::to_value(Scenario::default()).expect("the default scenario serialises");
+        let mut s = crate::model::schema_of_value(&defaults);
+        let props = &mut s["properties"];
+        if let Some(p) = props.as_object_mut() {
+            p.remove("model");
+        }
+        // Set per case, not in the scenario.
+        for (table, key, _) in PER_CASE {
+            if let Some(t) = props[table]["properties"].as_object_mut() {
+                t.remove(key);
+            }
+        }
+        // The solver's ranges that do not depend on other values (the others, such as the
+        // cell sizes against the radius, and the cost estimate, are checked at submission).
+        for (key, lo, hi) in SCENARIO_RANGES {
+            props[key]["minimum"] = json!(lo);
+            props[key]["maximum"] = json!(hi);
+        }
+        s
     }
 
     fn default_shear_modulus(&self, scenario: &Map<String, Value>) -> f64 {

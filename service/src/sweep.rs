@@ -77,9 +77,9 @@ impl Default for Limits {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SweepSpec {
-    /// A name for people, 1..=200 printable characters (no control or bidirectional
-    /// formatting characters).
-    #[schema(min_length = 1, max_length = 200, pattern = r"\S")]
+    /// A name for people, 1..=200 printable characters, not all white space (no control or
+    /// bidirectional formatting characters); stored without leading and trailing space.
+    #[schema(min_length = 1, max_length = 200)]
     pub name: String,
     /// Overrides of the default scenario (a scenario file's keys; `model` among them).
     #[schema(value_type = Object)]
@@ -391,11 +391,64 @@ fn in_range(x: f64, field: &str, lo: f64, hi: f64, what: &str) -> Result<f64, Fi
     }
 }
 
+/// The characters a name may not hold: the controls (Unicode category Cc) and the
+/// bidirectional formatting and invisible characters that reorder or hide the text around
+/// them. Inclusive ranges.
+pub const NAME_EXCLUDED: [(char, char); 7] = [
+    ('\u{0}', '\u{1F}'),
+    ('\u{7F}', '\u{9F}'),
+    ('\u{61C}', '\u{61C}'),
+    ('\u{200B}', '\u{200F}'),
+    ('\u{202A}', '\u{202E}'),
+    ('\u{2060}', '\u{206F}'),
+    ('\u{FEFF}', '\u{FEFF}'),
+];
+
+/// The white space (`char::is_whitespace`) outside [`NAME_EXCLUDED`]: a name needs one
+/// character that is neither. Inclusive ranges.
+pub const NAME_SPACE: [(char, char); 8] = [
+    (' ', ' '),
+    ('\u{A0}', '\u{A0}'),
+    ('\u{1680}', '\u{1680}'),
+    ('\u{2000}', '\u{200A}'),
+    ('\u{2028}', '\u{2029}'),
+    ('\u{202F}', '\u{202F}'),
+    ('\u{205F}', '\u{205F}'),
+    ('\u{3000}', '\u{3000}'),
+];
+
 /// Whether a character may appear in a name: printable, not a control, and not one of the
 /// bidirectional formatting characters that reorder how text around them is shown.
 pub fn printable_name_char(c: char) -> bool {
-    !c.is_control()
-        && !matches!(c, '\u{061C}' | '\u{200B}'..='\u{200F}' | '\u{202A}'..='\u{202E}' | '\u{2060}'..='\u{206F}' | '\u{FEFF}')
+    !NAME_EXCLUDED.iter().any(|&(a, b)| (a..=b).contains(&c))
+}
+
+/// Whether `name` is a valid sweep name: 1 to [`MAX_NAME`] characters, all printable
+/// ([`printable_name_char`]), not all white space.
+pub fn valid_name(name: &str) -> bool {
+    (1..=MAX_NAME).contains(&name.chars().count())
+        && name.chars().all(printable_name_char)
+        && name.chars().any(|c| !c.is_whitespace())
+}
+
+/// The rule of [`valid_name`] as a regular expression (ECMA-262, as OpenAPI takes it); the
+/// length is the schema's `minLength` / `maxLength`.
+pub fn name_pattern() -> String {
+    let class = |ranges: &[(char, char)]| -> String {
+        ranges
+            .iter()
+            .map(|&(a, b)| {
+                if a == b {
+                    format!("\\u{:04X}", a as u32)
+                } else {
+                    format!("\\u{:04X}-\\u{:04X}", a as u32, b as u32)
+                }
+            })
+            .collect()
+    };
+    let excluded = class(&NAME_EXCLUDED);
+    let space = class(&NAME_SPACE);
+    format!("^[^{excluded}]*[^{excluded}{space}][^{excluded}]*$")
 }
 
 fn v0_value(v: &Value, field: &str) -> Result<f64, FieldError> {
@@ -479,7 +532,13 @@ pub fn parse_spec(value: &Value) -> Result<SweepSpec, FieldError> {
     )?;
     let name = match top.get("name") {
         None => return Err(FieldError::new("name", "required")),
-        Some(Value::String(s)) => s.trim().to_owned(),
+        Some(Value::String(s)) if valid_name(s) => s.trim().to_owned(),
+        Some(Value::String(_)) => {
+            return Err(FieldError::new(
+                "name",
+                "must be 1 to 200 printable characters, not all white space (no control or bidirectional formatting characters)",
+            ));
+        }
         Some(v) => {
             return Err(FieldError::new(
                 "name",
@@ -487,12 +546,6 @@ pub fn parse_spec(value: &Value) -> Result<SweepSpec, FieldError> {
             ));
         }
     };
-    if name.is_empty() || name.chars().count() > MAX_NAME || !name.chars().all(printable_name_char) {
-        return Err(FieldError::new(
-            "name",
-            "must be 1 to 200 printable characters (no control or bidirectional formatting characters)",
-        ));
-    }
     let scenario = match top.get("scenario") {
         None => Map::new(),
         Some(v) => {
@@ -702,6 +755,31 @@ mod tests {
         .unwrap_err();
         assert_eq!(e.field, "grid");
         assert!(e.message.contains("1100"), "{e}");
+    }
+}
+
+#[cfg(test)]
+mod names {
+    use super::*;
+
+    /// The two character lists are what the rule says: `NAME_SPACE` is every white-space
+    /// character outside `NAME_EXCLUDED`, and `NAME_EXCLUDED` holds every control.
+    #[test]
+    fn the_lists_match_the_standard_library() {
+        let in_list = |c: char, l: &[(char, char)]| l.iter().any(|&(a, b)| (a..=b).contains(&c));
+        for c in (0..=0x10FFFF).filter_map(char::from_u32) {
+            if c.is_control() {
+                assert!(!printable_name_char(c), "{c:?}");
+            }
+            if printable_name_char(c) {
+                assert_eq!(c.is_whitespace(), in_list(c, &NAME_SPACE), "{c:?}");
+            }
+        }
+        assert!(valid_name(" a "));
+        assert!(!valid_name(" \u{3000} "));
+        assert!(!valid_name("a\tb"));
+        assert!(!valid_name(&"x".repeat(201)));
+        assert!(name_pattern().starts_with("^[^\\u0000-\\u001F"), "{}", name_pattern());
     }
 }
 

@@ -159,6 +159,14 @@ impl Model for SyntheticModel {
     fn default_shear_modulus(&self, _scenario: &Map<String, Value>) -> f64 {
         DEFAULT_SHEAR_MODULUS
     }
+
+    fn scenario_schema(&self) -> Value {
+        json!({
+            "type": "object",
+            "properties": {"synthetic_delay": {"type": "number", "minimum": 0.0, "maximum": MAX_DELAY}},
+            "additionalProperties": false,
+        })
+    }
 }
 
 #[cfg(test)]

@@ -61,13 +61,18 @@ async fn submitted_sweep_completes_and_phase_maps_match_direct_runs() {
             }
         }
     }
-    // Several stiffnesses and none chosen: 400 naming shear_modulus.
+    // Several stiffnesses and none chosen: the lowest modulus, with every stiffness listed;
+    // a stiffness the sweep does not have: 404 naming shear_modulus.
+    let first = get_json(&c, &format!("{}/api/sweeps/{id}/phase-map", srv.url)).await;
+    let listed = first["stiffnesses"].as_array().unwrap();
+    assert!(listed.len() > 1, "{first}");
+    assert_eq!(first["stiffness"], listed[0], "{first}");
     let r = c
-        .get(format!("{}/api/sweeps/{id}/phase-map", srv.url))
+        .get(format!("{}/api/sweeps/{id}/phase-map?shear_modulus=123456", srv.url))
         .send()
         .await
         .unwrap();
-    assert_eq!(r.status(), 400);
+    assert_eq!(r.status(), 404);
     assert_eq!(r.json::<Value>().await.unwrap()["error"]["field"], "shear_modulus");
     // The SVG picture and the CSV table.
     let r = c
@@ -381,6 +386,19 @@ async fn openapi_lists_every_route() {
         assert!(doc["paths"][path].is_object(), "OpenAPI lacks {path}");
     }
     assert!(doc["components"]["schemas"]["SweepSpec"].is_object());
+    // The document's example submission is accepted, and the bounds it states are the
+    // validation's: a grid value past the stated maximum is refused naming the field.
+    let example = &doc["paths"]["/api/sweeps"]["post"]["requestBody"]["content"]["application/json"]["example"];
+    let (status, created) = submit(&c, &srv.url, example).await;
+    assert_eq!(status, 201, "{example} -> {created}");
+    let max_v0 = doc["components"]["schemas"]["Grid"]["properties"]["v0"]["items"]["maximum"]
+        .as_f64()
+        .unwrap();
+    let mut over = example.clone();
+    over["grid"]["v0"] = json!([max_v0 * 1.01]);
+    let (status, e) = submit(&c, &srv.url, &over).await;
+    assert_eq!(status, 422, "{e}");
+    assert_eq!(e["error"]["field"], "grid.v0[0]", "{e}");
     srv.stop().await;
 }
 

@@ -24,7 +24,6 @@ fn schemathesis() -> Option<std::path::PathBuf> {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-#[ignore = "four schema-valid requests are still refused (phase maps of a sweep with several stiffnesses, GET /api/workers, a free-form scenario); run with --ignored"]
 async fn schemathesis_finds_nothing_and_submissions_complete() {
     let Some(st) = schemathesis() else {
         assert!(

@@ -3,10 +3,13 @@ use axum::extract::State;
 use axum::routing::get;
 use axum::{Json, Router};
 use serde::Serialize;
+use serde_json::{Value, json};
 use utoipa::{OpenApi, ToSchema};
 
 use super::{ApiError, AppState};
+use crate::model::ModelRegistry;
 use crate::store::{StateCounts, Store};
+use crate::sweep;
 
 /// The OpenAPI document of the service.
 #[derive(Debug, OpenApi)]
@@ -142,8 +145,90 @@ impl utoipa::Modify for CommonAnswers {
 /// The routes of this module.
 pub fn routes<S: Store>() -> Router<AppState<S>> {
     Router::new()
-        .route("/api/openapi.json", get(|| async { Json(ApiDoc::openapi()) }))
+        .route(
+            "/api/openapi.json",
+            get(|State(st): State<AppState<S>>| async move { Json(document(&st.models)) }),
+        )
         .route("/healthz", get(healthz::<S>))
+}
+
+/// The OpenAPI document of a server with these models: [`ApiDoc`] completed with what the
+/// derive cannot state, from the constants and models the validation itself uses: the
+/// bounds of every grid value and that values are distinct, the name's rule
+/// ([`sweep::name_pattern`]), a case that is rigid has no modulus, the `scenario` of each
+/// model this server has ([`crate::model::Model::scenario_schema`]; `model` is required
+/// unless the default model is among them), an example submission, and the shapes of
+/// values the derive takes for objects, and the stiffness parameter of the phase maps.
+pub fn document(models: &ModelRegistry) -> Value {
+    let mut doc = serde_json::to_value(ApiDoc::openapi()).expect("the document serialises");
+    let schemas = &mut doc["components"]["schemas"];
+    let lists = [
+        ("v0", sweep::MIN_V0, sweep::MAX_V0),
+        ("beta", sweep::MIN_BETA, sweep::MAX_BETA),
+        ("shear_modulus", sweep::MIN_SHEAR_MODULUS, sweep::MAX_SHEAR_MODULUS),
+    ];
+    for (key, lo, hi) in lists {
+        let list = &mut schemas["Grid"]["properties"][key];
+        list["items"] = json!({"type": "number", "minimum": lo, "maximum": hi});
+        list["uniqueItems"] = json!(true);
+    }
+    schemas["CaseSpec"]["not"] = json!({
+        "description": "rigid = true with a shear_modulus",
+        "required": ["rigid", "shear_modulus"],
+        "properties": {"rigid": {"const": true}},
+    });
+    schemas["SweepSpec"]["properties"]["name"]["pattern"] = json!(sweep::name_pattern());
+    let branches: Vec<Value> = models
+        .names()
+        .into_iter()
+        .filter_map(|name| models.get(name).map(|m| (name, m)))
+        .map(|(name, m)| {
+            let mut s = m.scenario_schema();
+            s["properties"]["model"] = json!({"const": name});
+            if name != crate::model::default_model() {
+                s["required"] = json!(["model"]);
+            }
+            s["title"] = json!(name);
+            s
+        })
+        .collect();
+    schemas["SweepSpec"]["properties"]["scenario"] = json!({
+        "description": "Overrides of the default scenario of the model that `model` names (the default model when absent); its keys, as in a scenario file",
+        "oneOf": branches,
+    });
+    schemas["PhaseCell"]["properties"]["value"] = json!({
+        "type": ["string", "number", "null"],
+        "description": "The metric: the outcome's name for `outcome`, a number (SI units) otherwise; null until completed or where undefined",
+    });
+    if let Some(parts) = schemas["CaseDetail"]["allOf"].as_array_mut() {
+        for part in parts {
+            if part["properties"]["time_series"].is_object() {
+                part["properties"]["time_series"]["type"] = json!(["object", "null"]);
+            }
+        }
+    }
+    for path in ["/api/sweeps/{id}/phase-map", "/api/sweeps/{id}/phase-map.svg"] {
+        if let Some(params) = doc["paths"][path]["get"]["parameters"].as_array_mut() {
+            for p in params.iter_mut().filter(|p| p["name"] == "shear_modulus") {
+                p["schema"] = json!({"anyOf": [
+                    {"type": "string", "enum": ["rigid"]},
+                    {"type": "number", "exclusiveMinimum": 0},
+                ]});
+            }
+        }
+    }
+    let example_model = ["rom", "synthetic"]
+        .into_iter()
+        .find(|m| models.get(m).is_some())
+        .or_else(|| models.names().first().copied());
+    if let Some(model) = example_model {
+        doc["paths"]["/api/sweeps"]["post"]["requestBody"]["content"]["application/json"]["example"] = json!({
+            "name": "example",
+            "scenario": {"model": model},
+            "grid": {"v0": [12.0, 20.7], "beta": [20.0, 30.0]},
+        });
+    }
+    doc
 }
 
 /// Liveness: the store answers, with the queue's counts.

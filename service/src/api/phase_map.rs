@@ -35,7 +35,9 @@ async fn build<S: Store>(st: &AppState<S>, id: i64, q: &HashMap<String, String>)
     let stiffness = Stiffness::parse(q.get("shear_modulus").map(String::as_str)).map_err(ApiError::bad_request)?;
     let sweep = st.store.sweep(id).await?;
     let cases = st.cache.cases(&st.store, id, super::read_cache::Use::Metrics).await?;
-    phase_map::build(id, &sweep.name, &cases, metric, stiffness).map_err(ApiError::bad_request)
+    // The one way a well-formed request fails here: the sweep has no cases at that stiffness.
+    phase_map::build(id, &sweep.name, &cases, metric, stiffness)
+        .map_err(|e| ApiError::new(StatusCode::NOT_FOUND, Some(&e.field), e.to_string()))
 }
 
 fn svg(map: &PhaseMap) -> Response {
@@ -55,7 +57,7 @@ fn svg(map: &PhaseMap) -> Response {
     params(
         ("id" = i64, Path, description = "Sweep id"),
         ("metric" = Option<Metric>, Query, description = "outcome | energy_ratio | collision_time | deformation_time"),
-        ("shear_modulus" = Option<String>, Query, description = "stiffness: modulus in Pa, or `rigid`"),
+        ("shear_modulus" = Option<String>, Query, description = "stiffness: a modulus in Pa, or `rigid` (default: the sweep's lowest modulus; 404 if the sweep has no cases at it)"),
         ("format" = Option<MapFormat>, Query, description = "json (default) or svg"),
     ),
     responses(
@@ -90,7 +92,7 @@ pub async fn phase_map_any<S: Store>(
     params(
         ("id" = i64, Path, description = "Sweep id"),
         ("metric" = Option<Metric>, Query, description = "outcome | energy_ratio | collision_time | deformation_time"),
-        ("shear_modulus" = Option<String>, Query, description = "stiffness: modulus in Pa, or `rigid`"),
+        ("shear_modulus" = Option<String>, Query, description = "stiffness: a modulus in Pa, or `rigid` (default: the sweep's lowest modulus; 404 if the sweep has no cases at it)"),
     ),
     responses((status = 200, content_type = "image/svg+xml", body = String), (status = 400, body = super::error::ErrorBody))
 )]

@@ -68,7 +68,7 @@ impl WorkerView {
 /// Lists the workers seen in the last `within` seconds (default 3600).
 #[utoipa::path(
     get, path = "/api/workers", tag = "workers",
-    params(("within" = Option<f64>, Query, description = "Only workers seen in the last this many seconds (default 3600)")),
+    params(("within" = Option<f64>, Query, minimum = 0, description = "Only workers seen in the last this many seconds (default 3600)")),
     responses((status = 200, body = [WorkerView]), (status = 400, body = super::error::ErrorBody))
 )]
 pub async fn list_workers<S: Store>(

@@ -46,10 +46,10 @@ impl Backend {
 
 impl AnyStore {
     /// Opens the store `url` names and runs its migrations. `max_connections` bounds the
-    /// Postgres pool (SQLite has its own one-writer pools).
+    /// Postgres pool, and SQLite's pool of readers (beside its one writer).
     pub async fn open(url: &str, policy: QueuePolicy, max_connections: u32) -> Result<AnyStore, StoreError> {
         Ok(match Backend::of_url(url)? {
-            Backend::Sqlite => AnyStore::Sqlite(SqliteStore::open(url, policy).await?),
+            Backend::Sqlite => AnyStore::Sqlite(SqliteStore::open_with(url, policy, max_connections).await?),
             Backend::Postgres => AnyStore::Postgres(PostgresStore::open_with(url, policy, max_connections).await?),
         })
     }

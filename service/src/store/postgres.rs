@@ -844,6 +844,31 @@ mod tests {
 
     crate::store_suite!(fresh);
 
+    /// A database written before the series pieces existed (its series inline in
+    /// `results`) keeps its series through the migration.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn the_migration_moves_inline_series_to_pieces() {
+        use crate::store::suite::{INLINE_SERIES_ROWS, SERIES_PIECES_MIGRATION, inline_series_moved_to_pieces};
+        let schema = ScratchSchema::create(&test_postgres_url()).await;
+        let before = sqlx::migrate::Migrator {
+            migrations: std::borrow::Cow::Owned(MIGRATOR.migrations[..SERIES_PIECES_MIGRATION - 1].to_vec()),
+            ..sqlx::migrate::Migrator::DEFAULT
+        };
+        let options = PgConnectOptions::from_str(schema.url()).unwrap();
+        ensure_schema(&options).await.unwrap();
+        let pool = PgPoolOptions::new().max_connections(1).connect_with(options).await.unwrap();
+        before.run(&pool).await.unwrap();
+        for sql in INLINE_SERIES_ROWS {
+            sqlx::query(sql).execute(&pool).await.unwrap();
+        }
+        pool.close().await;
+        let store = PostgresStore::open(schema.url(), crate::store::suite::POLICY)
+            .await
+            .unwrap();
+        inline_series_moved_to_pieces(&store).await;
+        store.close().await;
+    }
+
     /// Two stores (two processes' worth of pools) claiming concurrently never lease one
     /// case twice: `FOR UPDATE SKIP LOCKED` hands each claimer a different row.
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -29,6 +29,9 @@ use crate::sweep::ValidatedSweep;
 
 static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("../migrations/sqlite");
 
+/// Reader connections unless told otherwise.
+pub const DEFAULT_READERS: u32 = 8;
+
 /// How long a connection waits for another process's write lock.
 const BUSY_TIMEOUT: Duration = Duration::from_secs(30);
 
@@ -42,8 +45,17 @@ pub struct SqliteStore {
 
 impl SqliteStore {
     /// Opens (creating if missing) the database at `url` (`sqlite://path.db`,
-    /// `sqlite:///abs/path.db`) and runs the migrations.
+    /// `sqlite:///abs/path.db`) and runs the migrations, with [`DEFAULT_READERS`] reader
+    /// connections.
     pub async fn open(url: &str, policy: QueuePolicy) -> Result<SqliteStore, StoreError> {
+        SqliteStore::open_with(url, policy, DEFAULT_READERS).await
+    }
+
+    /// As [`SqliteStore::open`], with at most `readers` reader connections (at least one;
+    /// opened as needed) beside the one writer. In WAL mode readers do not wait for each
+    /// other nor for the writer, so the pool bounds how many reads run at once: a server
+    /// sizes it for its concurrent GETs, a worker process needs few.
+    pub async fn open_with(url: &str, policy: QueuePolicy, readers: u32) -> Result<SqliteStore, StoreError> {
         if url.contains(":memory:") || url.contains("mode=memory") {
             return Err(StoreError::BadUrl {
                 url: url.to_owned(),
@@ -78,7 +90,8 @@ impl SqliteStore {
             }
         }
         let reader = SqlitePoolOptions::new()
-            .max_connections(4)
+            .max_connections(readers.max(1))
+            .min_connections(0)
             .acquire_timeout(Duration::from_secs(120))
             .connect_with(options)
             .await?;
@@ -726,6 +739,28 @@ mod tests {
     }
 
     crate::store_suite!(fresh);
+
+    /// A database written before the series pieces existed (its series inline in
+    /// `results`) keeps its series through the migration.
+    #[tokio::test]
+    async fn the_migration_moves_inline_series_to_pieces() {
+        use crate::store::suite::{INLINE_SERIES_ROWS, SERIES_PIECES_MIGRATION, inline_series_moved_to_pieces};
+        let dir = tempfile::tempdir().unwrap();
+        let url = format!("sqlite://{}", dir.path().join("q.db").display());
+        let before = sqlx::migrate::Migrator {
+            migrations: std::borrow::Cow::Owned(MIGRATOR.migrations[..SERIES_PIECES_MIGRATION - 1].to_vec()),
+            ..sqlx::migrate::Migrator::DEFAULT
+        };
+        let options = SqliteConnectOptions::from_str(&url).unwrap().create_if_missing(true);
+        let pool = SqlitePoolOptions::new().connect_with(options).await.unwrap();
+        before.run(&pool).await.unwrap();
+        for sql in INLINE_SERIES_ROWS {
+            sqlx::query(sql).execute(&pool).await.unwrap();
+        }
+        pool.close().await;
+        let store = SqliteStore::open(&url, crate::store::suite::POLICY).await.unwrap();
+        inline_series_moved_to_pieces(&store).await;
+    }
 
     #[tokio::test]
     async fn memory_urls_are_refused() {

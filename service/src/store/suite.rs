@@ -310,6 +310,88 @@ pub async fn results_are_reused_by_input_hash<S: Store>(s: &S) {
     assert_eq!(s.sweep(again.id).await.unwrap().compute_time, 0.0);
 }
 
+/// A series longer than one piece is stored in pieces of at most [`super::SERIES_CHUNK`]
+/// bytes, cut on character boundaries (the text holds three-byte characters, so a cut at a
+/// fixed byte count would split one), read back piece by piece from any offset and whole by
+/// [`Store::case`]; a twin case reusing the result reads the same pieces.
+pub async fn long_series_is_stored_in_pieces<S: Store>(s: &S) {
+    let spec = synthetic_sweep("series", &[(10.0, 20.0)], 0, 3);
+    let sw = s.create_sweep(&spec, T0).await.unwrap();
+    let c = claim_now(s, "w", T0).await;
+    let mut out = run_synthetic(&c.input);
+    let t: Vec<f64> = (0..20_000).map(|i| i as f64 * 1.25e-4).collect();
+    let series = json!({"label": "\u{20ac}".repeat(50_000), "t": t});
+    let text = series.to_string();
+    out.time_series = Some(series);
+    s.complete(&c.lease, &out, T0 + 1).await.unwrap();
+
+    let d = s.case(c.lease.case_id).await.unwrap();
+    assert_eq!(d.time_series, out.time_series);
+    let (head, result_id) = s.case_head(c.lease.case_id).await.unwrap();
+    assert!(head.time_series.is_none());
+    let result_id = result_id.expect("a completed case with a series names its result");
+    let pieces = s.series_chunks(result_id, 0, 1000).await.unwrap();
+    assert!(pieces.len() >= 2 && pieces.len() >= text.len().div_ceil(super::SERIES_CHUNK), "{} bytes", text.len());
+    // Every piece but the last is full up to at most one character's bytes.
+    let (last, full) = pieces.split_last().unwrap();
+    assert!(full.iter().all(|p| p.len() <= super::SERIES_CHUNK && p.len() > super::SERIES_CHUNK - 4));
+    assert!(!last.is_empty() && last.len() <= super::SERIES_CHUNK);
+    assert!(full.iter().any(|p| p.len() < super::SERIES_CHUNK), "no cut fell inside a character");
+    assert_eq!(pieces.concat(), text);
+    assert_eq!(s.series_chunks(result_id, 1, 1).await.unwrap(), vec![pieces[1].clone()]);
+    let past = pieces.len() as i64;
+    assert!(s.series_chunks(result_id, past, 10).await.unwrap().is_empty());
+
+    // The twin is completed by reuse and reads the same stored pieces.
+    let twin = s.create_sweep(&spec, T0 + 2).await.unwrap();
+    assert_eq!(twin.reused, 1);
+    let twin_case = s.cases(twin.id).await.unwrap()[0].id;
+    assert_eq!(s.case_head(twin_case).await.unwrap().1, Some(result_id));
+    assert_eq!(s.case(twin_case).await.unwrap().time_series, out.time_series);
+    // A case without a series has none to read.
+    let none = s
+        .create_sweep(&synthetic_sweep("no-series", &[(11.0, 20.0)], 0, 3), T0 + 3)
+        .await
+        .unwrap();
+    let c = claim_now(s, "w", T0 + 3).await;
+    let mut out = run_synthetic(&c.input);
+    out.time_series = None;
+    s.complete(&c.lease, &out, T0 + 4).await.unwrap();
+    let id = s.cases(none.id).await.unwrap()[0].id;
+    assert_eq!(s.case_head(id).await.unwrap().1, None);
+    assert!(s.case(id).await.unwrap().time_series.is_none());
+    assert_eq!(s.cases(sw.id).await.unwrap()[0].state, CaseState::Completed);
+}
+
+/// The migration that introduced the series pieces is the fourth; the statements below
+/// write, in the schema before it, one completed case whose series is stored inline.
+pub const SERIES_PIECES_MIGRATION: usize = 4;
+
+/// Rows of the schema before [`SERIES_PIECES_MIGRATION`] (both backends' SQL): sweep 1 with
+/// one completed case whose result holds [`INLINE_SERIES`] in `results.time_series`.
+pub const INLINE_SERIES_ROWS: [&str; 3] = [
+    "INSERT INTO sweeps (id, name, spec, max_attempts, created_at) VALUES (1, 'old', '{}', 3, 0)",
+    "INSERT INTO results (id, input_hash, solver_version, outcome, wall_time, created_at, time_series)
+       VALUES (1, 'h', 'v', 'skip', 0.5, 0, '{\"t\":[0.0,0.001],\"energy_ratio\":[1.0,0.5]}')",
+    "INSERT INTO cases (id, sweep_id, ordinal, state, priority, input, input_hash, v0, beta, rigid, max_attempts,
+       available_at, result_id, finished_at)
+       VALUES (1, 1, 0, 'completed', 0, '{}', 'h', 10.0, 20.0, FALSE, 3, 0, 1, 1)",
+];
+
+/// The series of [`INLINE_SERIES_ROWS`].
+pub const INLINE_SERIES: &str = r#"{"t":[0.0,0.001],"energy_ratio":[1.0,0.5]}"#;
+
+/// After the migrations ran over [`INLINE_SERIES_ROWS`], case 1's series is one stored
+/// piece, read back as it was.
+pub async fn inline_series_moved_to_pieces<S: Store>(s: &S) {
+    let (head, result_id) = s.case_head(1).await.unwrap();
+    assert_eq!(head.row.state, CaseState::Completed);
+    assert_eq!(result_id, Some(1));
+    assert_eq!(s.series_chunks(1, 0, 10).await.unwrap(), vec![INLINE_SERIES.to_owned()]);
+    let expected: serde_json::Value = serde_json::from_str(INLINE_SERIES).unwrap();
+    assert_eq!(s.case(1).await.unwrap().time_series, Some(expected));
+}
+
 /// Summaries count by state and the lookups of missing ids are `NotFound`.
 pub async fn summaries_and_lookups<S: Store>(s: &S) {
     let sw = s
@@ -461,6 +543,7 @@ macro_rules! store_suite {
             retry_requeues_discarded_and_cancelled,
             release_hands_back_without_counting,
             results_are_reused_by_input_hash,
+            long_series_is_stored_in_pieces,
             summaries_and_lookups,
             workers_are_listed_with_their_cases,
             concurrent_claims_are_exclusive,
