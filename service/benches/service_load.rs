@@ -4,7 +4,8 @@
 //! the errors, and checks that every submitted sweep is stored with all its cases.
 //!
 //! `cargo bench -p ricochet-service --bench service_load` (`-- --rounds N` for more rounds;
-//! `--workers N` for the slots, default 2). Figures: docs/benchmarks/service-load.md.
+//! `--workers N` for the slots, default 2; `--readers N` for SQLite's reader connections,
+//! default what `ricochet serve` takes on this machine). Figures: docs/benchmarks/service-load.md.
 use std::collections::BTreeMap;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -45,10 +46,12 @@ async fn main() {
     };
     let rounds = arg("--rounds", 1);
     let slots = arg("--workers", 2);
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let readers = arg("--readers", ricochet_service::store::sqlite::readers_for(cores) as usize) as u32;
     let dir = tempfile::tempdir().unwrap();
     let url = format!("sqlite://{}", dir.path().join("load.db").display());
     let policy = QueuePolicy::default();
-    let store = SqliteStore::open(&url, policy).await.unwrap();
+    let store = SqliteStore::open_with(&url, policy, readers).await.unwrap();
     let models = Arc::new(ModelRegistry::standard());
     let pool = WorkerPool::start(store.clone(), models.clone(), WorkerConfig::new(slots, policy.lease));
     let mut state = AppState::new(store.clone());
@@ -160,7 +163,7 @@ async fn main() {
     }
     let wall = started.elapsed().as_secs_f64();
     println!(
-        "service_load: {rounds} round(s) of {POSTS} POSTs + {GETS} GETs at once, {slots} worker slots running ROM cases"
+        "service_load: {rounds} round(s) of {POSTS} POSTs + {GETS} GETs at once, {slots} worker slots running ROM cases, {readers} SQLite readers"
     );
     println!(
         "{:<20} {:>6} {:>10} {:>10} {:>10}",

@@ -196,6 +196,23 @@ pub fn document(models: &ModelRegistry) -> Value {
         "description": "Overrides of the default scenario of the model that `model` names (the default model when absent); its keys, as in a scenario file",
         "oneOf": branches,
     });
+    // Without the default model, a submission must name one of this server's.
+    if models.get(crate::model::default_model()).is_none() {
+        let required = &mut schemas["SweepSpec"]["required"];
+        if !required.is_array() {
+            *required = json!([]);
+        }
+        if let Some(list) = required.as_array_mut()
+            && !list.iter().any(|r| r == "scenario")
+        {
+            list.push(json!("scenario"));
+        }
+    }
+    // A sweep has at least one case: a grid, or at least one explicit case.
+    schemas["SweepSpec"]["anyOf"] = json!([
+        {"required": ["grid"]},
+        {"required": ["cases"], "properties": {"cases": {"minItems": 1}}},
+    ]);
     schemas["PhaseCell"]["properties"]["value"] = json!({
         "type": ["string", "number", "null"],
         "description": "The metric: the outcome's name for `outcome`, a number (SI units) otherwise; null until completed or where undefined",

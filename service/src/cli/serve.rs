@@ -8,7 +8,8 @@ use clap::Args;
 use ricochet_service::api::security::Security;
 use ricochet_service::api::{self, AppState};
 use ricochet_service::model::ModelRegistry;
-use ricochet_service::store::Store;
+use ricochet_service::store::any::Backend;
+use ricochet_service::store::{Store, sqlite};
 use ricochet_service::worker::WorkerPool;
 
 use super::common::{self, LimitArgs, QueueArgs};
@@ -39,6 +40,11 @@ pub struct ServeArgs {
     /// lines are visible to other users).
     #[arg(long, env = "RICOCHET_TOKEN", hide_env_values = true)]
     pub token: Option<String>,
+    /// Database connections for the API's reads: SQLite's reader connections beside its
+    /// one writer (default four per core, 4 to 32: reads are CPU work, so more only queue
+    /// on the cores), or the Postgres pool (default the worker slots + 8).
+    #[arg(long)]
+    pub db_connections: Option<u32>,
     /// Serve a non-loopback address without a token.
     #[arg(long)]
     pub insecure: bool,
@@ -77,11 +83,26 @@ pub fn read_token(file: Option<&std::path::Path>, value: Option<&str>) -> anyhow
 pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     common::init_tracing("info");
     common::runtime()?.block_on(async move {
-        // The API's readers besides the worker slots' connections.
-        let connections = args.workers.unwrap_or_else(common::cores) as u32 + 8;
+        let connections = match args.db_connections {
+            Some(n) => {
+                anyhow::ensure!(n >= 1, "--db-connections: must be at least 1");
+                n
+            }
+            None => default_connections(&args.database_url, args.workers),
+        };
         let store = common::open_store(&args.database_url, args.queue.policy()?, connections).await?;
         serve(store, args).await
     })
+}
+
+/// The default of `--db-connections`: SQLite's readers for this machine's cores
+/// ([`sqlite::readers_for`]; the in-process workers write through the one writer), or for
+/// Postgres the worker slots' connections plus 8 for the API's reads.
+pub fn default_connections(database_url: &str, workers: Option<usize>) -> u32 {
+    match Backend::of_url(database_url) {
+        Ok(Backend::Sqlite) => sqlite::readers_for(common::cores()),
+        _ => workers.unwrap_or_else(common::cores) as u32 + 8,
+    }
 }
 
 async fn serve<S: Store>(store: S, args: ServeArgs) -> anyhow::Result<()> {

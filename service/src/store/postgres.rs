@@ -859,7 +859,9 @@ mod tests {
         let pool = PgPoolOptions::new().max_connections(1).connect_with(options).await.unwrap();
         before.run(&pool).await.unwrap();
         for sql in INLINE_SERIES_ROWS {
-            sqlx::query(sql).execute(&pool).await.unwrap();
+            // The ids are identity columns (`GENERATED ALWAYS`): the rows name theirs.
+            let sql = sql.replacen("VALUES (", "OVERRIDING SYSTEM VALUE VALUES (", 1);
+            sqlx::query(&sql).execute(&pool).await.unwrap();
         }
         pool.close().await;
         let store = PostgresStore::open(schema.url(), crate::store::suite::POLICY)

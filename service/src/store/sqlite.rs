@@ -29,8 +29,19 @@ use crate::sweep::ValidatedSweep;
 
 static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("../migrations/sqlite");
 
-/// Reader connections unless told otherwise.
+/// Reader connections unless told otherwise: [`readers_for`] two cores.
 pub const DEFAULT_READERS: u32 = 8;
+
+/// The reader connections a server on `cores` cores opens beside its one writer: four per
+/// core, at least 4 and at most 32. Each reader is a connection with its own thread and
+/// page cache (about 2 MiB). A read of SQLite is CPU work on pages the OS has cached, so
+/// readers past a few per core only queue on the cores; too few make every GET wait behind
+/// the longest read (a 10,000-case CSV, a phase map being built) for a free connection.
+/// The load bench (docs/benchmarks/service-load.md) measured 2, 4, 8 and 16 readers on two
+/// cores under 50 concurrent POSTs and 200 concurrent GETs.
+pub fn readers_for(cores: usize) -> u32 {
+    (4 * cores).clamp(4, 32) as u32
+}
 
 /// How long a connection waits for another process's write lock.
 const BUSY_TIMEOUT: Duration = Duration::from_secs(30);
