@@ -511,9 +511,13 @@ fn boolean(v: &Value, field: &str) -> Result<bool, FieldError> {
         .ok_or_else(|| FieldError::new(field, format!("expected true or false, got {}", json_kind(v))))
 }
 
+/// An integer in `lo..=hi`. A number without a fractional part (`7.0`) is an integer, as
+/// JSON Schema counts it.
 fn integer(v: &Value, field: &str, lo: i64, hi: i64) -> Result<i64, FieldError> {
+    let whole = |x: f64| (x.fract() == 0.0 && x.abs() < 9.0e15).then_some(x as i64);
     let i = v
         .as_i64()
+        .or_else(|| v.as_f64().and_then(whole))
         .ok_or_else(|| FieldError::new(field, format!("expected an integer, got {}", json_kind(v))))?;
     if (lo..=hi).contains(&i) {
         Ok(i)
@@ -775,6 +779,8 @@ mod names {
                 assert_eq!(c.is_whitespace(), in_list(c, &NAME_SPACE), "{c:?}");
             }
         }
+        assert_eq!(integer(&serde_json::json!(7.0), "p", 1, 20), Ok(7));
+        assert!(integer(&serde_json::json!(7.5), "p", 1, 20).is_err());
         assert!(valid_name(" a "));
         assert!(!valid_name(" \u{3000} "));
         assert!(!valid_name("a\tb"));
