@@ -65,12 +65,26 @@ async fn schemathesis_finds_nothing_and_submissions_complete() {
     });
     let base = format!("http://{addr}");
     let report = dir.path().join("st");
+    // The positive-data check takes the documented 422 besides its usual answers: 422 is the
+    // server's word for values the schema admits but the model's own checks refuse (rules
+    // across fields, such as a cell size against the sphere's radius) or the admission limits
+    // refuse (a case's cost estimate, the cases per sweep), which depend on the server's
+    // settings and which no JSON Schema states. Every other check keeps its defaults.
+    let config = dir.path().join("schemathesis.toml");
+    std::fs::write(
+        &config,
+        "[checks.positive_data_acceptance]\n\
+         expected-statuses = [\"2xx\", \"3xx\", \"401\", \"403\", \"404\", \"409\", \"422\", \"429\", \"5xx\"]\n",
+    )
+    .unwrap();
     let run = {
         let st = st.clone();
         let base = base.clone();
         let report = report.clone();
         tokio::task::spawn_blocking(move || {
             Command::new(st)
+                .arg("--config-file")
+                .arg(&config)
                 .args(["run", &format!("{base}/api/openapi.json")])
                 .args(["--checks", "all", "--phases", "examples,coverage,fuzzing,stateful"])
                 .args(["--seed", "20261221", "--max-examples", "30", "--workers", "2"])

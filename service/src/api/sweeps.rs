@@ -146,7 +146,7 @@ fn idempotency_key(headers: &HeaderMap) -> Result<Option<String>, ApiError> {
         (status = 400, description = "Malformed body (the field is named)", body = super::error::ErrorBody),
         (status = 413, description = "Body over the size limit", body = super::error::ErrorBody),
         (status = 415, description = "Unsupported content type", body = super::error::ErrorBody),
-        (status = 422, description = "Invalid or out-of-range values (the field is named)", body = super::error::ErrorBody),
+        (status = 422, description = "Invalid or out-of-range values, including values the schema admits that the model's checks across fields or the admission limits (cost estimate, cases per sweep) refuse (the field is named)", body = super::error::ErrorBody),
     )
 )]
 pub async fn create_sweep<S: Store>(
