@@ -4,8 +4,9 @@
 //! submissions run to completed cases (the server has the `rom` and `synthetic` models, so
 //! every accepted case takes milliseconds).
 //!
-//! Runs when `st` (Schemathesis's command) is on PATH; under `CI=true` a missing `st` is a
-//! failure (`.ci/run` installs it: `python3 -m pip install -q schemathesis==4.32.5`).
+//! Runs when Schemathesis is installed (`st` on PATH, or the `schemathesis` module of
+//! `python3`); under `CI=true` a missing Schemathesis is a failure (`.ci/run` installs it
+//! with `python3 -m pip install schemathesis==4.32.5`, or pipx, when it is missing).
 use std::process::Command;
 use std::sync::Arc;
 use std::time::Duration;
@@ -19,16 +20,33 @@ use ricochet_service::worker::{WorkerConfig, WorkerPool};
 
 const TOKEN: &str = "schemathesis-token-0123456789";
 
-fn schemathesis() -> Option<std::path::PathBuf> {
-    std::env::var_os("PATH").and_then(|paths| std::env::split_paths(&paths).map(|p| p.join("st")).find(|p| p.exists()))
+/// The command that runs Schemathesis: `st` on PATH, else `python3 -m schemathesis.cli`
+/// where `python3` has the module (a `pip install --user` whose scripts are off PATH).
+fn schemathesis() -> Option<Command> {
+    let on_path =
+        std::env::var_os("PATH").and_then(|paths| std::env::split_paths(&paths).map(|p| p.join("st")).find(|p| p.exists()));
+    if let Some(st) = on_path {
+        return Some(Command::new(st));
+    }
+    let module = Command::new("python3")
+        .args(["-c", "import schemathesis.cli"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    module.then(|| {
+        let mut c = Command::new("python3");
+        c.args(["-m", "schemathesis.cli"]);
+        c
+    })
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn schemathesis_finds_nothing_and_submissions_complete() {
-    let Some(st) = schemathesis() else {
+    let Some(mut st) = schemathesis() else {
         assert!(
             std::env::var("CI").map_or(true, |v| v != "true"),
-            "Schemathesis is not installed (python3 -m pip install -q schemathesis==4.32.5)"
+            "CI=true and Schemathesis is not installed: neither `st` on PATH nor python3's \
+             `schemathesis` module. .ci/run installs it with `python3 -m pip install schemathesis==4.32.5` \
+             (or pipx) and says above why that failed (no pip, or PyPI not reachable)."
         );
         eprintln!("NOTICE: schemathesis (st) is not installed; skipping the OpenAPI conformance run");
         return;
@@ -78,12 +96,10 @@ async fn schemathesis_finds_nothing_and_submissions_complete() {
     )
     .unwrap();
     let run = {
-        let st = st.clone();
         let base = base.clone();
         let report = report.clone();
         tokio::task::spawn_blocking(move || {
-            Command::new(st)
-                .arg("--config-file")
+            st.arg("--config-file")
                 .arg(&config)
                 .args(["run", &format!("{base}/api/openapi.json")])
                 .args(["--checks", "all", "--phases", "examples,coverage,fuzzing,stateful"])

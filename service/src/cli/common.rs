@@ -97,7 +97,7 @@ impl LimitArgs {
 }
 
 /// Opens the store a URL names (`sqlite://FILE` or `postgres://USER@HOST/DB`) with at most
-/// `max_connections` Postgres connections.
+/// `max_connections` Postgres connections, or SQLite reader connections beside its writer.
 pub async fn open_store(url: &str, policy: QueuePolicy, max_connections: u32) -> anyhow::Result<AnyStore> {
     let store = AnyStore::open(url, policy, max_connections)
         .await
