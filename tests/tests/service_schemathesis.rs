@@ -126,6 +126,8 @@ async fn schemathesis_finds_nothing_and_submissions_complete() {
         String::from_utf8_lossy(&run.stdout),
         String::from_utf8_lossy(&run.stderr)
     );
+    // Schemathesis's summary (shown with --nocapture, and above a failure).
+    eprintln!("{out}");
     // Accepted submissions run to completed cases (the queue need not drain: generated
     // sweeps may hold thousands of cases).
     let sweeps = store.list_sweeps().await.unwrap();
