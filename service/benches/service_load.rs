@@ -47,7 +47,10 @@ async fn main() {
     let rounds = arg("--rounds", 1);
     let slots = arg("--workers", 2);
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let readers = arg("--readers", ricochet_service::store::sqlite::readers_for(cores) as usize) as u32;
+    let readers = arg(
+        "--readers",
+        ricochet_service::store::sqlite::readers_for(cores) as usize,
+    ) as u32;
     let dir = tempfile::tempdir().unwrap();
     let url = format!("sqlite://{}", dir.path().join("load.db").display());
     let policy = QueuePolicy::default();

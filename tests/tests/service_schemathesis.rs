@@ -23,8 +23,8 @@ const TOKEN: &str = "schemathesis-token-0123456789";
 /// The command that runs Schemathesis: `st` on PATH, else `python3 -m schemathesis.cli`
 /// where `python3` has the module (a `pip install --user` whose scripts are off PATH).
 fn schemathesis() -> Option<Command> {
-    let on_path =
-        std::env::var_os("PATH").and_then(|paths| std::env::split_paths(&paths).map(|p| p.join("st")).find(|p| p.exists()));
+    let on_path = std::env::var_os("PATH")
+        .and_then(|paths| std::env::split_paths(&paths).map(|p| p.join("st")).find(|p| p.exists()));
     if let Some(st) = on_path {
         return Some(Command::new(st));
     }

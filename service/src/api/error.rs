@@ -69,7 +69,11 @@ impl ApiError {
 
     /// 500 for a fault of the server's own.
     pub fn internal(message: impl Into<String>) -> ApiError {
-        ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, None, format!("internal error: {}", message.into()))
+        ApiError::new(
+            StatusCode::INTERNAL_SERVER_ERROR,
+            None,
+            format!("internal error: {}", message.into()),
+        )
     }
 
     /// 404.

@@ -856,7 +856,11 @@ mod tests {
         };
         let options = PgConnectOptions::from_str(schema.url()).unwrap();
         ensure_schema(&options).await.unwrap();
-        let pool = PgPoolOptions::new().max_connections(1).connect_with(options).await.unwrap();
+        let pool = PgPoolOptions::new()
+            .max_connections(1)
+            .connect_with(options)
+            .await
+            .unwrap();
         before.run(&pool).await.unwrap();
         for sql in INLINE_SERIES_ROWS {
             // The ids are identity columns (`GENERATED ALWAYS`): the rows name theirs.

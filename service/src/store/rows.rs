@@ -8,7 +8,9 @@ use sqlx::Row;
 use sqlx::postgres::PgRow;
 use sqlx::sqlite::SqliteRow;
 
-use super::{AttemptRow, CaseDetail, CaseRow, RunningCase, StateCounts, StoreError, SweepSummary, WorkerInfo, WorkerRow};
+use super::{
+    AttemptRow, CaseDetail, CaseRow, RunningCase, StateCounts, StoreError, SweepSummary, WorkerInfo, WorkerRow,
+};
 use crate::lease::CaseState;
 use crate::model::{Metrics, Outcome};
 

@@ -649,14 +649,14 @@ impl Store for SqliteStore {
     }
 
     async fn series_chunks(&self, result_id: i64, from: i64, count: i64) -> Result<Vec<String>, StoreError> {
-        Ok(sqlx::query_scalar(
-            "SELECT body FROM series_chunks WHERE result_id = ? AND seq >= ? ORDER BY seq LIMIT ?",
+        Ok(
+            sqlx::query_scalar("SELECT body FROM series_chunks WHERE result_id = ? AND seq >= ? ORDER BY seq LIMIT ?")
+                .bind(result_id)
+                .bind(from)
+                .bind(count)
+                .fetch_all(&self.reader)
+                .await?,
         )
-        .bind(result_id)
-        .bind(from)
-        .bind(count)
-        .fetch_all(&self.reader)
-        .await?)
     }
 
     async fn queue_counts(&self) -> Result<StateCounts, StoreError> {

@@ -331,12 +331,22 @@ pub async fn long_series_is_stored_in_pieces<S: Store>(s: &S) {
     assert!(head.time_series.is_none());
     let result_id = result_id.expect("a completed case with a series names its result");
     let pieces = s.series_chunks(result_id, 0, 1000).await.unwrap();
-    assert!(pieces.len() >= 2 && pieces.len() >= text.len().div_ceil(super::SERIES_CHUNK), "{} bytes", text.len());
+    assert!(
+        pieces.len() >= 2 && pieces.len() >= text.len().div_ceil(super::SERIES_CHUNK),
+        "{} bytes",
+        text.len()
+    );
     // Every piece but the last is full up to at most one character's bytes.
     let (last, full) = pieces.split_last().unwrap();
-    assert!(full.iter().all(|p| p.len() <= super::SERIES_CHUNK && p.len() > super::SERIES_CHUNK - 4));
+    assert!(
+        full.iter()
+            .all(|p| p.len() <= super::SERIES_CHUNK && p.len() > super::SERIES_CHUNK - 4)
+    );
     assert!(!last.is_empty() && last.len() <= super::SERIES_CHUNK);
-    assert!(full.iter().any(|p| p.len() < super::SERIES_CHUNK), "no cut fell inside a character");
+    assert!(
+        full.iter().any(|p| p.len() < super::SERIES_CHUNK),
+        "no cut fell inside a character"
+    );
     assert_eq!(pieces.concat(), text);
     assert_eq!(s.series_chunks(result_id, 1, 1).await.unwrap(), vec![pieces[1].clone()]);
     let past = pieces.len() as i64;
