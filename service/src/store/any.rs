@@ -46,10 +46,10 @@ impl Backend {
 
 impl AnyStore {
     /// Opens the store `url` names and runs its migrations. `max_connections` bounds the
-    /// Postgres pool (SQLite has its own one-writer pools).
+    /// Postgres pool, and SQLite's pool of readers (beside its one writer).
     pub async fn open(url: &str, policy: QueuePolicy, max_connections: u32) -> Result<AnyStore, StoreError> {
         Ok(match Backend::of_url(url)? {
-            Backend::Sqlite => AnyStore::Sqlite(SqliteStore::open(url, policy).await?),
+            Backend::Sqlite => AnyStore::Sqlite(SqliteStore::open_with(url, policy, max_connections).await?),
             Backend::Postgres => AnyStore::Postgres(PostgresStore::open_with(url, policy, max_connections).await?),
         })
     }
@@ -156,8 +156,12 @@ impl Store for AnyStore {
         delegate!(self, s => s.cases(sweep_id))
     }
 
-    async fn case(&self, case_id: i64) -> Result<CaseDetail, StoreError> {
-        delegate!(self, s => s.case(case_id))
+    async fn case_head(&self, case_id: i64) -> Result<(CaseDetail, Option<i64>), StoreError> {
+        delegate!(self, s => s.case_head(case_id))
+    }
+
+    async fn series_chunks(&self, result_id: i64, from: i64, count: i64) -> Result<Vec<String>, StoreError> {
+        delegate!(self, s => s.series_chunks(result_id, from, count))
     }
 
     async fn queue_counts(&self) -> Result<StateCounts, StoreError> {

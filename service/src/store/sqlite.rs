@@ -18,6 +18,7 @@ use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, S
 use sqlx::{Row, SqliteConnection, SqlitePool};
 
 use super::rows::{self, case_row, sweep_summary, u32_of, u64_of};
+use super::series_pieces;
 use super::{
     CancelSummary, CaseDetail, CaseRow, Claim, HeartbeatAck, Lease, StateCounts, Store, StoreError, SweepCreated,
     SweepSummary, WorkerInfo, WorkerRow,
@@ -27,6 +28,20 @@ use crate::model::CaseOutput;
 use crate::sweep::ValidatedSweep;
 
 static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("../migrations/sqlite");
+
+/// Reader connections unless told otherwise: [`readers_for`] two cores.
+pub const DEFAULT_READERS: u32 = 8;
+
+/// The reader connections a server on `cores` cores opens beside its one writer: four per
+/// core, at least 4 and at most 32. Each reader is a connection with its own thread and
+/// page cache (about 2 MiB). A read of SQLite is CPU work on pages the OS has cached, so
+/// readers past a few per core only queue on the cores; too few make every GET wait behind
+/// the longest read (a 10,000-case CSV, a phase map being built) for a free connection.
+/// The load bench (docs/benchmarks/service-load.md) measured 2, 4, 8 and 16 readers on two
+/// cores under 50 concurrent POSTs and 200 concurrent GETs.
+pub fn readers_for(cores: usize) -> u32 {
+    (4 * cores).clamp(4, 32) as u32
+}
 
 /// How long a connection waits for another process's write lock.
 const BUSY_TIMEOUT: Duration = Duration::from_secs(30);
@@ -41,8 +56,17 @@ pub struct SqliteStore {
 
 impl SqliteStore {
     /// Opens (creating if missing) the database at `url` (`sqlite://path.db`,
-    /// `sqlite:///abs/path.db`) and runs the migrations.
+    /// `sqlite:///abs/path.db`) and runs the migrations, with [`DEFAULT_READERS`] reader
+    /// connections.
     pub async fn open(url: &str, policy: QueuePolicy) -> Result<SqliteStore, StoreError> {
+        SqliteStore::open_with(url, policy, DEFAULT_READERS).await
+    }
+
+    /// As [`SqliteStore::open`], with at most `readers` reader connections (at least one;
+    /// opened as needed) beside the one writer. In WAL mode readers do not wait for each
+    /// other nor for the writer, so the pool bounds how many reads run at once: a server
+    /// sizes it for its concurrent GETs, a worker process needs few.
+    pub async fn open_with(url: &str, policy: QueuePolicy, readers: u32) -> Result<SqliteStore, StoreError> {
         if url.contains(":memory:") || url.contains("mode=memory") {
             return Err(StoreError::BadUrl {
                 url: url.to_owned(),
@@ -77,7 +101,8 @@ impl SqliteStore {
             }
         }
         let reader = SqlitePoolOptions::new()
-            .max_connections(4)
+            .max_connections(readers.max(1))
+            .min_connections(0)
             .acquire_timeout(Duration::from_secs(120))
             .connect_with(options)
             .await?;
@@ -379,10 +404,10 @@ impl Store for SqliteStore {
             return Err(StoreError::LeaseLost { case_id: lease.case_id });
         };
         // Another identical case may have stored this hash first: keep that one.
-        sqlx::query(
+        let inserted = sqlx::query(
             "INSERT INTO results (input_hash, solver_version, outcome, energy_ratio, collision_time, deformation_time,
-               exit_speed, exit_angle, max_aspect_ratio, time_series, wall_time, created_at)
-             VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT (input_hash) DO NOTHING",
+               exit_speed, exit_angle, max_aspect_ratio, wall_time, created_at)
+             VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT (input_hash) DO NOTHING",
         )
         .bind(&hash)
         .bind(&output.solver_version)
@@ -393,14 +418,25 @@ impl Store for SqliteStore {
         .bind(m.exit_speed)
         .bind(m.exit_angle)
         .bind(m.max_aspect_ratio)
-        .bind(series)
         .bind(output.wall_time)
         .bind(now)
         .execute(&mut *tx)
-        .await?;
+        .await?
+        .rows_affected()
+            == 1;
         let result_id = result_for_hash(&mut tx, &hash)
             .await?
             .ok_or_else(|| StoreError::Corrupt(format!("result for {hash} vanished")))?;
+        if inserted && let Some(text) = &series {
+            for (seq, piece) in series_pieces(text).enumerate() {
+                sqlx::query("INSERT INTO series_chunks (result_id, seq, body) VALUES (?, ?, ?)")
+                    .bind(result_id)
+                    .bind(seq as i64)
+                    .bind(piece)
+                    .execute(&mut *tx)
+                    .await?;
+            }
+        }
         sqlx::query("UPDATE cases SET result_id = ? WHERE id = ?")
             .bind(result_id)
             .bind(lease.case_id)
@@ -590,10 +626,11 @@ impl Store for SqliteStore {
         rows.iter().map(case_row).collect()
     }
 
-    async fn case(&self, case_id: i64) -> Result<CaseDetail, StoreError> {
+    async fn case_head(&self, case_id: i64) -> Result<(CaseDetail, Option<i64>), StoreError> {
         let row = sqlx::query(&format!(
-            "SELECT {CASE_COLUMNS}, c.input, r.time_series FROM cases c LEFT JOIN results r ON r.id = c.result_id
-             WHERE c.id = ?"
+            "SELECT {CASE_COLUMNS}, c.input, c.result_id AS series_of,
+               EXISTS (SELECT 1 FROM series_chunks s WHERE s.result_id = c.result_id) AS has_series
+             FROM cases c LEFT JOIN results r ON r.id = c.result_id WHERE c.id = ?"
         ))
         .bind(case_id)
         .fetch_optional(&self.reader)
@@ -602,24 +639,24 @@ impl Store for SqliteStore {
             what: "case",
             id: case_id,
         })?;
-        let input: String = row.get("input");
-        let series: Option<String> = row.get("time_series");
-        let parse = |s: &str| serde_json::from_str(s).map_err(|e| StoreError::Corrupt(format!("case {case_id}: {e}")));
         let attempts = sqlx::query(
             "SELECT attempt, worker, started_at, finished_at, outcome, error FROM attempts WHERE case_id = ? ORDER BY id",
         )
         .bind(case_id)
         .fetch_all(&self.reader)
-        .await?
-        .iter()
-        .map(rows::attempt_row)
-        .collect();
-        Ok(CaseDetail {
-            row: case_row(&row)?,
-            input: parse(&input)?,
-            time_series: series.as_deref().map(parse).transpose()?,
-            attempts,
-        })
+        .await?;
+        rows::case_head(case_id, &row, &attempts)
+    }
+
+    async fn series_chunks(&self, result_id: i64, from: i64, count: i64) -> Result<Vec<String>, StoreError> {
+        Ok(
+            sqlx::query_scalar("SELECT body FROM series_chunks WHERE result_id = ? AND seq >= ? ORDER BY seq LIMIT ?")
+                .bind(result_id)
+                .bind(from)
+                .bind(count)
+                .fetch_all(&self.reader)
+                .await?,
+        )
     }
 
     async fn queue_counts(&self) -> Result<StateCounts, StoreError> {
@@ -713,6 +750,28 @@ mod tests {
     }
 
     crate::store_suite!(fresh);
+
+    /// A database written before the series pieces existed (its series inline in
+    /// `results`) keeps its series through the migration.
+    #[tokio::test]
+    async fn the_migration_moves_inline_series_to_pieces() {
+        use crate::store::suite::{INLINE_SERIES_ROWS, SERIES_PIECES_MIGRATION, inline_series_moved_to_pieces};
+        let dir = tempfile::tempdir().unwrap();
+        let url = format!("sqlite://{}", dir.path().join("q.db").display());
+        let before = sqlx::migrate::Migrator {
+            migrations: std::borrow::Cow::Owned(MIGRATOR.migrations[..SERIES_PIECES_MIGRATION - 1].to_vec()),
+            ..sqlx::migrate::Migrator::DEFAULT
+        };
+        let options = SqliteConnectOptions::from_str(&url).unwrap().create_if_missing(true);
+        let pool = SqlitePoolOptions::new().connect_with(options).await.unwrap();
+        before.run(&pool).await.unwrap();
+        for sql in INLINE_SERIES_ROWS {
+            sqlx::query(sql).execute(&pool).await.unwrap();
+        }
+        pool.close().await;
+        let store = SqliteStore::open(&url, crate::store::suite::POLICY).await.unwrap();
+        inline_series_moved_to_pieces(&store).await;
+    }
 
     #[tokio::test]
     async fn memory_urls_are_refused() {
