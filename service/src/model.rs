@@ -95,6 +95,10 @@ pub struct Metrics {
     pub energy_ratio: Option<f64>,
     /// Total time in contact with the water t_c, s.
     pub collision_time: Option<f64>,
+    /// The run ended while the sphere was still in contact with the water, so
+    /// `collision_time` is a lower bound (censored): t_c >= the value.
+    #[serde(default)]
+    pub collision_time_censored: bool,
     /// Elastic-wave deformation time t_d, s.
     pub deformation_time: Option<f64>,
     /// Speed of the centre when contact is lost, m/s.

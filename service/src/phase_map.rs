@@ -5,6 +5,12 @@
 //! increasing order; a sweep that is not a full grid (the seed's Table 7, where each angle
 //! has its own speeds) leaves empty cells. A cell holds the case's id and state, and the
 //! metric once the case is completed.
+//!
+//! Honest values: a collision time whose run ended while the sphere was still in contact is
+//! a lower bound; its cell is marked `censored` (JSON, CSV), drawn hatched with ">= T" in the
+//! picture and written ">=T" in the text. A case that carries a reference outcome shows
+//! whether its computed outcome agrees; the outcome picture frames the disagreeing cells in
+//! red and states the count ("9/9 agree with the reference").
 use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
@@ -12,8 +18,8 @@ use serde_json::Value;
 use utoipa::ToSchema;
 
 use crate::lease::CaseState;
-use crate::model::{FieldError, stiffness_label};
-use crate::store::CaseRow;
+use crate::model::{FieldError, Outcome, stiffness_label};
+use crate::store::{CaseRow, ReferenceAgreement};
 
 /// The metric a phase map shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
@@ -118,6 +124,14 @@ pub struct PhaseCell {
     /// completed or where undefined.
     #[schema(value_type = Object)]
     pub value: Value,
+    /// `value` is a lower bound: the collision time of a run that ended while the sphere
+    /// was still in contact (t_c >= value).
+    pub censored: bool,
+    /// The outcome a reference reports for the case.
+    pub reference_outcome: Option<Outcome>,
+    /// Whether the computed outcome equals `reference_outcome` (`null` without a reference
+    /// or before the case has a result).
+    pub agrees_with_reference: Option<bool>,
 }
 
 /// A phase map.
@@ -139,6 +153,11 @@ pub struct PhaseMap {
     pub beta: Vec<f64>,
     /// `cells[i][j]` is the case at `beta[i]`, `v0[j]`, or `null`.
     pub cells: Vec<Vec<Option<PhaseCell>>>,
+    /// The computed outcomes of the map's cases against their reference outcomes; `null`
+    /// when none of them carries one.
+    pub reference_agreement: Option<ReferenceAgreement>,
+    /// The distinct sources of those reference outcomes.
+    pub reference_sources: Vec<String>,
 }
 
 fn sorted_unique(mut v: Vec<f64>) -> Vec<f64> {
@@ -193,6 +212,13 @@ pub fn build(
         ));
     }
     let picked: Vec<&CaseRow> = cases.iter().filter(|c| label_of(c) == chosen).collect();
+    let agreement = ReferenceAgreement::of(picked.iter().copied());
+    let mut reference_sources: Vec<String> = Vec::new();
+    for src in picked.iter().filter_map(|c| c.reference_source.as_ref()) {
+        if !reference_sources.contains(src) {
+            reference_sources.push(src.clone());
+        }
+    }
     let v0 = sorted_unique(picked.iter().map(|c| c.v0).collect());
     let beta = sorted_unique(picked.iter().map(|c| c.beta).collect());
     let mut cells = vec![vec![None; v0.len()]; beta.len()];
@@ -204,10 +230,17 @@ pub fn build(
             (Some(m), Metric::Outcome) => Value::from(m.outcome.as_str()),
             (Some(m), other) => m.value(other.as_str()).map_or(Value::Null, Value::from),
         };
+        let censored = metric == Metric::CollisionTime
+            && c.metrics
+                .as_ref()
+                .is_some_and(|m| m.collision_time_censored && m.collision_time.is_some());
         cells[i][j] = Some(PhaseCell {
             case_id: c.id,
             state: c.state,
             value,
+            censored,
+            reference_outcome: c.reference_outcome,
+            agrees_with_reference: c.agrees_with_reference,
         });
     }
     Ok(PhaseMap {
@@ -219,6 +252,8 @@ pub fn build(
         v0,
         beta,
         cells,
+        reference_agreement: (agreement.with_reference > 0).then_some(agreement),
+        reference_sources,
     })
 }
 
@@ -257,14 +292,20 @@ fn escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// The colour scale's range: over the exact values, or over every value when all are
+/// censored (a lower bound does not stretch the scale of the known ones).
 fn numeric_range(map: &PhaseMap) -> Option<(f64, f64)> {
-    let vals: Vec<f64> = map
-        .cells
+    let cells: Vec<&PhaseCell> = map.cells.iter().flatten().flatten().collect();
+    let exact: Vec<f64> = cells
         .iter()
-        .flatten()
-        .flatten()
+        .filter(|c| !c.censored)
         .filter_map(|c| c.value.as_f64())
         .collect();
+    let vals = if exact.is_empty() {
+        cells.iter().filter_map(|c| c.value.as_f64()).collect()
+    } else {
+        exact
+    };
     let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     (lo <= hi).then_some((lo, hi))
@@ -276,28 +317,64 @@ fn cell_text(map: &PhaseMap, cell: &PhaseCell) -> String {
         Value::String(s) => s.clone(),
         Value::Number(n) => {
             let v = n.as_f64().unwrap_or(f64::NAN) * map.metric.scale();
-            format!("{v:.3}")
+            if cell.censored {
+                format!(">= {v:.3}")
+            } else {
+                format!("{v:.3}")
+            }
         }
         _ => cell.state.as_str().to_owned(),
     }
 }
 
+/// Colour of the frame of a cell whose outcome disagrees with its reference.
+const DISAGREE: &str = "#d62828";
+
+/// The second line of a cell with a reference outcome: a tick when the computed outcome
+/// agrees, else the reference's outcome.
+fn reference_note(cell: &PhaseCell) -> Option<String> {
+    let r = cell.reference_outcome?;
+    Some(match cell.agrees_with_reference {
+        Some(true) => "✓ reference".to_owned(),
+        Some(false) => format!("✗ ref: {}", r.as_str()),
+        None => format!("ref: {}", r.as_str()),
+    })
+}
+
 /// The map as a standalone SVG picture.
 pub fn to_svg(map: &PhaseMap) -> String {
-    let (cw, ch) = (78.0, 44.0);
-    let (left, top) = (70.0, 64.0);
+    let with_reference = map.reference_agreement.is_some();
+    let (cw, ch) = (if with_reference { 112.0 } else { 78.0 }, 44.0);
+    let (left, top) = (70.0, if with_reference { 82.0 } else { 64.0 });
     let ncol = map.v0.len().max(1) as f64;
     let nrow = map.beta.len().max(1) as f64;
     let title = format!("{} — {}", map.sweep_name, map.metric.label());
-    // Wide enough for the grid and for the title (about 8 px per character at 14 px).
-    let width = (left + cw * ncol + 20.0).max(20.0 + 8.0 * title.chars().count() as f64);
+    let agreement = map.reference_agreement.and_then(|a| a.sentence());
+    let any_censored = map.cells.iter().flatten().flatten().any(|c| c.censored);
+    let any_disagree = map
+        .cells
+        .iter()
+        .flatten()
+        .flatten()
+        .any(|c| c.agrees_with_reference == Some(false));
+    // Wide enough for the grid, the title and the agreement line (about 8 px per character
+    // at 14 px, 7 at 12 px).
+    let width = (left + cw * ncol + 20.0)
+        .max(20.0 + 8.0 * title.chars().count() as f64)
+        .max(20.0 + 7.0 * agreement.as_ref().map_or(0, |a| a.chars().count() + 4) as f64)
+        .max(if any_censored || any_disagree { 440.0 } else { 0.0 });
     let legend_y = top + ch * nrow + 46.0;
-    let height = legend_y + 40.0;
+    let height = legend_y + if any_censored || any_disagree { 62.0 } else { 40.0 };
     let range = numeric_range(map);
     let mut s = String::new();
     let _ = write!(
         s,
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="12">"#
+    );
+    // The hatching of censored values: dark diagonal strokes over the cell's colour.
+    let _ = write!(
+        s,
+        r##"<defs><pattern id="censored" width="8" height="8" patternUnits="userSpaceOnUse" patternTransform="rotate(45)"><rect width="3" height="8" fill="#000000" fill-opacity="0.35"/></pattern></defs>"##
     );
     let _ = write!(s, r##"<rect width="100%" height="100%" fill="#ffffff"/>"##);
     let _ = write!(
@@ -311,6 +388,21 @@ pub fn to_svg(map: &PhaseMap) -> String {
         format!("shear modulus {} Pa", map.stiffness)
     };
     let _ = write!(s, r#"<text x="10" y="38">{}</text>"#, escape(&stiff));
+    if let Some(a) = &agreement {
+        let _ = write!(
+            s,
+            r#"<text id="reference-agreement" x="10" y="56" font-weight="bold">{}</text>"#,
+            escape(a)
+        );
+        if !map.reference_sources.is_empty() {
+            let _ = write!(
+                s,
+                r#"<text x="10" y="56" dx="{}" fill="#555555"><title>{}</title>(source)</text>"#,
+                8.0 + 7.0 * a.chars().count() as f64,
+                escape(&map.reference_sources.join("; "))
+            );
+        }
+    }
     let _ = write!(
         s,
         r#"<text x="{}" y="{}" text-anchor="middle">V0 (m/s)</text>"#,
@@ -365,19 +457,51 @@ pub fn to_svg(map: &PhaseMap) -> String {
                 }
                 _ => ("#dddddd".to_owned(), "#333333"),
             };
+            let mut tip = format!("case {}: {}", cell.case_id, cell.state.as_str());
+            if cell.censored {
+                tip.push_str("; still in contact when the run ended: t_c is a lower bound");
+            }
+            if let Some(r) = cell.reference_outcome {
+                tip.push_str(&format!("; reference outcome {}", r.as_str()));
+            }
             let _ = write!(
                 s,
-                r##"<rect x="{x}" y="{y}" width="{cw}" height="{ch}" fill="{fill}" stroke="#ffffff" stroke-width="2"><title>case {}: {}</title></rect>"##,
-                cell.case_id,
-                cell.state.as_str()
+                r##"<rect x="{x}" y="{y}" width="{cw}" height="{ch}" fill="{fill}" stroke="#ffffff" stroke-width="2"><title>{}</title></rect>"##,
+                escape(&tip)
             );
+            if cell.censored {
+                let _ = write!(
+                    s,
+                    r#"<rect class="censored" x="{x}" y="{y}" width="{cw}" height="{ch}" fill="url(#censored)"/>"#
+                );
+            }
+            if map.metric == Metric::Outcome && cell.agrees_with_reference == Some(false) {
+                let _ = write!(
+                    s,
+                    r#"<rect class="disagrees" x="{}" y="{}" width="{}" height="{}" fill="none" stroke="{DISAGREE}" stroke-width="4"/>"#,
+                    x + 3.0,
+                    y + 3.0,
+                    cw - 6.0,
+                    ch - 6.0
+                );
+            }
+            let note = (map.metric == Metric::Outcome).then(|| reference_note(cell)).flatten();
+            let text_y = if note.is_some() { y + ch / 2.0 - 2.0 } else { y + ch / 2.0 + 4.0 };
             let _ = write!(
                 s,
-                r#"<text x="{}" y="{}" text-anchor="middle" fill="{ink}">{}</text>"#,
+                r#"<text x="{}" y="{text_y}" text-anchor="middle" fill="{ink}">{}</text>"#,
                 x + cw / 2.0,
-                y + ch / 2.0 + 4.0,
                 escape(&cell_text(map, cell))
             );
+            if let Some(note) = note {
+                let _ = write!(
+                    s,
+                    r#"<text x="{}" y="{}" text-anchor="middle" font-size="10" fill="{ink}">{}</text>"#,
+                    x + cw / 2.0,
+                    text_y + 13.0,
+                    escape(&note)
+                );
+            }
         }
     }
     if map.metric == Metric::Outcome {
@@ -409,8 +533,69 @@ pub fn to_svg(map: &PhaseMap) -> String {
             hi * sc
         );
     }
+    let second = legend_y + 22.0;
+    if any_censored {
+        let _ = write!(
+            s,
+            r##"<rect x="10" y="{}" width="14" height="14" fill="#888888"/><rect x="10" y="{}" width="14" height="14" fill="url(#censored)"/>"##,
+            second - 11.0,
+            second - 11.0
+        );
+        let _ = write!(
+            s,
+            r#"<text x="30" y="{second}">hatched: still in contact when the run ended, t_c &gt;= the value</text>"#
+        );
+    } else if map.metric == Metric::Outcome && any_disagree {
+        let _ = write!(
+            s,
+            r#"<rect x="11" y="{}" width="12" height="12" fill="none" stroke="{DISAGREE}" stroke-width="3"/>"#,
+            second - 10.0
+        );
+        let _ = write!(
+            s,
+            r#"<text x="30" y="{second}">red frame: the computed outcome disagrees with the reference</text>"#
+        );
+    }
     s.push_str("</svg>\n");
     s
+}
+
+/// The map as CSV, one row per case drawn: `beta, v0, case_id, state, value` (SI units:
+/// times in s), `censored` (the value is a lower bound), `reference_outcome`,
+/// `agrees_with_reference`.
+pub fn to_csv(map: &PhaseMap) -> String {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let _ = w.write_record([
+        "beta",
+        "v0",
+        "case_id",
+        "state",
+        map.metric.as_str(),
+        "censored",
+        "reference_outcome",
+        "agrees_with_reference",
+    ]);
+    for (i, row) in map.cells.iter().enumerate() {
+        for (j, cell) in row.iter().enumerate() {
+            let Some(c) = cell else { continue };
+            let value = match &c.value {
+                Value::String(t) => t.clone(),
+                Value::Number(n) => n.to_string(),
+                _ => String::new(),
+            };
+            let _ = w.write_record([
+                format!("{}", map.beta[i]),
+                format!("{}", map.v0[j]),
+                c.case_id.to_string(),
+                c.state.as_str().to_owned(),
+                value,
+                c.censored.to_string(),
+                c.reference_outcome.map(|o| o.as_str().to_owned()).unwrap_or_default(),
+                c.agrees_with_reference.map(|a| a.to_string()).unwrap_or_default(),
+            ]);
+        }
+    }
+    String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
 }
 
 /// The map as terminal text: one row per angle (largest on top), one column per speed.
@@ -432,10 +617,35 @@ pub fn to_text(map: &PhaseMap) -> String {
     for i in (0..map.beta.len()).rev() {
         let _ = write!(s, "{:>10} |", format!("{}", map.beta[i]));
         for cell in &map.cells[i] {
-            let t = cell.as_ref().map(|c| cell_text(map, c)).unwrap_or_else(|| ".".into());
+            let t = cell
+                .as_ref()
+                .map(|c| {
+                    let t = cell_text(map, c).replace(">= ", ">=");
+                    if map.metric == Metric::Outcome && c.agrees_with_reference == Some(false) {
+                        format!("{t}*")
+                    } else {
+                        t
+                    }
+                })
+                .unwrap_or_else(|| ".".into());
             let _ = write!(s, "{t:>w$}");
         }
         let _ = writeln!(s);
+    }
+    if map.cells.iter().flatten().flatten().any(|c| c.censored) {
+        let _ = writeln!(s, ">=: still in contact when the run ended; t_c is at least the value");
+    }
+    if map.metric == Metric::Outcome {
+        if let Some(a) = map.reference_agreement.and_then(|a| a.sentence()) {
+            let disagree = map
+                .cells
+                .iter()
+                .flatten()
+                .flatten()
+                .any(|c| c.agrees_with_reference == Some(false));
+            let mark = if disagree { " (* marks a disagreeing case)" } else { "" };
+            let _ = writeln!(s, "{a}{mark}");
+        }
     }
     s
 }
@@ -472,6 +682,7 @@ mod tests {
                 outcome: o,
                 energy_ratio: Some(v0 / 100.0),
                 collision_time: Some(0.005),
+                collision_time_censored: false,
                 deformation_time: None,
                 exit_speed: None,
                 exit_angle: None,
@@ -479,7 +690,58 @@ mod tests {
             }),
             wall_time: None,
             solver_version: None,
+            reference_outcome: None,
+            reference_source: None,
+            agrees_with_reference: None,
         }
+    }
+
+    /// A censored collision time is marked, hatched and written as a lower bound; reference
+    /// outcomes give the per-cell agreement and the count, and a disagreeing cell is framed.
+    #[test]
+    fn censored_times_and_reference_agreement() {
+        let g = Some(89_170.0);
+        let mut cases = vec![
+            row(1, 10.0, 20.0, g, Some(Outcome::Skip)),
+            row(2, 20.0, 20.0, g, Some(Outcome::Transitional)),
+            row(3, 30.0, 20.0, g, None),
+        ];
+        if let Some(m) = cases[1].metrics.as_mut() {
+            m.collision_time = Some(0.09995);
+            m.collision_time_censored = true;
+        }
+        for (c, r, a) in [
+            (0, Outcome::Skip, Some(true)),
+            (1, Outcome::Sink, Some(false)),
+            (2, Outcome::Sink, None),
+        ] {
+            cases[c].reference_outcome = Some(r);
+            cases[c].reference_source = Some("Table 7".into());
+            cases[c].agrees_with_reference = a;
+        }
+        let t = build(1, "t", &cases, Metric::CollisionTime, Stiffness::Only).unwrap();
+        let censored: Vec<bool> = t.cells[0].iter().map(|c| c.as_ref().unwrap().censored).collect();
+        assert_eq!(censored, vec![false, true, false]);
+        let svg = to_svg(&t);
+        assert_eq!(svg.matches(r#"class="censored""#).count(), 1, "{svg}");
+        assert!(svg.contains("&gt;= 99.950"), "{svg}");
+        assert!(to_text(&t).contains(">=99.950"), "{}", to_text(&t));
+        let csv = to_csv(&t);
+        assert!(csv.lines().nth(2).unwrap().contains(",0.09995,true,sink,false"), "{csv}");
+        // Only the exact values span the colour scale.
+        assert_eq!(numeric_range(&t), Some((0.005, 0.005)));
+
+        let o = build(1, "t", &cases, Metric::Outcome, Stiffness::Only).unwrap();
+        let a = o.reference_agreement.unwrap();
+        assert_eq!((a.with_reference, a.compared, a.agree), (3, 2, 1));
+        assert_eq!(o.reference_sources, vec!["Table 7".to_owned()]);
+        let svg = to_svg(&o);
+        assert_eq!(svg.matches(r#"class="disagrees""#).count(), 1, "{svg}");
+        assert!(svg.contains("1/2 agree with the reference"), "{svg}");
+        assert!(svg.contains("✗ ref: sink"), "{svg}");
+        let text = to_text(&o);
+        assert!(text.contains("transitional*") && text.contains("1/2 agree"), "{text}");
+        assert!(!svg.contains(r#"class="censored""#));
     }
 
     #[test]

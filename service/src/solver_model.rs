@@ -141,6 +141,7 @@ impl CaseRunner for SolverModel {
             outcome,
             energy_ratio: Some(s.energy_ratio),
             collision_time: Some(s.collision_time),
+            collision_time_censored: s.collision_time_censored,
             deformation_time: s.deformation_time,
             exit_speed: Some(s.exit_speed),
             exit_angle: Some(s.exit_angle),

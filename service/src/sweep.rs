@@ -13,11 +13,18 @@
 //! beta = [20.0, 30.0]           # degrees below horizontal, 0.1 <= beta <= 90
 //! shear_modulus = [89170.0]     # Pa (long-term), 100 <= G <= 1e10; and/or
 //! rigid = true                  # the rigid-sphere limit as one more stiffness
+//! reference_source = "..."      # optional: where the cases' reference outcomes come from
 //! [[cases]]                     # optional explicit cases
 //! v0 = 16.83
 //! beta = 20.0
 //! shear_modulus = 89170.0       # or rigid = true; neither: the scenario's modulus
+//! reference_outcome = "transitional"  # optional: skip, transitional or sink, as a reference reports
+//! reference_source = "..."      # optional: this case's source (default: the sweep's)
 //! ```
+//!
+//! A case's reference outcome is compared with the computed one in the case list, the phase
+//! maps and `ricochet sweep` ("9/9 agree with the reference"). Every reference outcome needs a
+//! source, the case's own or the sweep's. The reference is not part of the input hash.
 //!
 //! A case's input hash is the SHA-256 of the canonical JSON (keys sorted, shortest
 //! round-trip numbers) of `{"case": <resolved case>, "model_version": <version>}`: two cases
@@ -30,7 +37,7 @@ use serde_json::{Map, Value};
 use sha2::{Digest, Sha256};
 use utoipa::ToSchema;
 
-use crate::model::{FieldError, ModelRegistry, ResolvedCase, json_kind, stiffness_label};
+use crate::model::{FieldError, ModelRegistry, Outcome, ResolvedCase, json_kind, stiffness_label};
 
 /// Impact speed bounds, m/s: MIN_V0 <= v0 <= MAX_V0 (below 0.1 m/s a sphere lands rather
 /// than strikes).
@@ -51,6 +58,8 @@ pub const MAX_SHEAR_MODULUS: f64 = 1e10;
 pub const MAX_NAME: usize = 200;
 /// Longest accepted list in a grid.
 pub const MAX_LIST: usize = 1000;
+/// Longest accepted reference source, characters.
+pub const MAX_SOURCE: usize = 500;
 
 /// Limits applied to a submission.
 #[derive(Debug, Clone, Copy)]
@@ -100,6 +109,12 @@ pub struct SweepSpec {
     #[serde(default)]
     #[schema(nullable = false, minimum = 1, maximum = 20)]
     pub max_attempts: Option<u32>,
+    /// Where the cases' reference outcomes come from (e.g. "Table 7 of ..."): the source of
+    /// every case that gives a `reference_outcome` and no source of its own; 1..=500
+    /// printable characters.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false, min_length = 1, max_length = 500)]
+    pub reference_source: Option<String>,
 }
 
 /// A full grid: every v0 with every beta with every stiffness.
@@ -138,6 +153,24 @@ pub struct CaseSpec {
     /// The rigid-sphere limit.
     #[serde(default)]
     pub rigid: bool,
+    /// The outcome a reference reports for this impact, compared with the computed one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub reference_outcome: Option<Outcome>,
+    /// Where `reference_outcome` comes from (default: the sweep's `reference_source`);
+    /// 1..=500 printable characters.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false, min_length = 1, max_length = 500)]
+    pub reference_source: Option<String>,
+}
+
+/// The outcome a reference reports for a case, and where it comes from.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+pub struct Reference {
+    /// skip, transitional or sink.
+    pub outcome: Outcome,
+    /// The source (a paper's table, an experiment).
+    pub source: String,
 }
 
 /// A case ready for the queue.
@@ -149,6 +182,8 @@ pub struct PlannedCase {
     pub input: String,
     /// SHA-256 (hex) over the case and the model version.
     pub input_hash: String,
+    /// The outcome a reference reports for it (not hashed).
+    pub reference: Option<Reference>,
 }
 
 /// A validated sweep: the definition and its cases in order (grid first, v0-major, then
@@ -186,7 +221,7 @@ pub fn validate(value: &Value, models: &ModelRegistry, limits: &Limits) -> Resul
     let default_g = model.default_shear_modulus(&scenario);
     let version = model.version();
 
-    let mut raw: Vec<(String, f64, f64, Option<f64>, bool)> = Vec::new();
+    let mut raw: Vec<(String, f64, f64, Option<f64>, bool, Option<Reference>)> = Vec::new();
     if let Some(grid) = &spec.grid {
         let mut stiffness: Vec<(Option<f64>, bool)> = grid.shear_modulus.iter().map(|&g| (Some(g), false)).collect();
         if grid.rigid {
@@ -200,7 +235,7 @@ pub fn validate(value: &Value, models: &ModelRegistry, limits: &Limits) -> Resul
         for &v0 in &grid.v0 {
             for &beta in &grid.beta {
                 for &(g, rigid) in &stiffness {
-                    raw.push(("grid".into(), v0, beta, g, rigid));
+                    raw.push(("grid".into(), v0, beta, g, rigid, None));
                 }
             }
         }
@@ -212,12 +247,20 @@ pub fn validate(value: &Value, models: &ModelRegistry, limits: &Limits) -> Resul
         } else {
             Some(c.shear_modulus.unwrap_or(default_g))
         };
-        raw.push((format!("cases[{i}]"), c.v0, c.beta, g, c.rigid));
+        let reference = c.reference_outcome.map(|outcome| Reference {
+            outcome,
+            source: c
+                .reference_source
+                .clone()
+                .or_else(|| spec.reference_source.clone())
+                .unwrap_or_default(),
+        });
+        raw.push((format!("cases[{i}]"), c.v0, c.beta, g, c.rigid, reference));
     }
 
     let mut seen: HashSet<String> = HashSet::new();
     let mut cases = Vec::with_capacity(raw.len());
-    for (field, v0, beta, shear_modulus, rigid) in raw {
+    for (field, v0, beta, shear_modulus, rigid, reference) in raw {
         let case = model
             .resolve_case(ResolvedCase {
                 scenario: scenario.clone(),
@@ -256,6 +299,7 @@ pub fn validate(value: &Value, models: &ModelRegistry, limits: &Limits) -> Resul
             case,
             input,
             input_hash,
+            reference,
         });
     }
     let max_attempts = spec.max_attempts.unwrap_or(limits.default_max_attempts);
@@ -475,8 +519,20 @@ pub fn parse_spec(value: &Value) -> Result<SweepSpec, FieldError> {
     reject_unknown(
         top,
         "",
-        &["name", "scenario", "grid", "cases", "priority", "max_attempts"],
+        &[
+            "name",
+            "scenario",
+            "grid",
+            "cases",
+            "priority",
+            "max_attempts",
+            "reference_source",
+        ],
     )?;
+    let sweep_source = top
+        .get("reference_source")
+        .map(|v| source_value(v, "reference_source"))
+        .transpose()?;
     let name = match top.get("name") {
         None => return Err(FieldError::new("name", "required")),
         Some(Value::String(s)) => s.trim().to_owned(),
@@ -539,7 +595,18 @@ pub fn parse_spec(value: &Value) -> Result<SweepSpec, FieldError> {
             for (i, c) in a.iter().enumerate() {
                 let p = format!("cases[{i}]");
                 let m = object(c, &p)?;
-                reject_unknown(m, &p, &["v0", "beta", "shear_modulus", "rigid"])?;
+                reject_unknown(
+                    m,
+                    &p,
+                    &[
+                        "v0",
+                        "beta",
+                        "shear_modulus",
+                        "rigid",
+                        "reference_outcome",
+                        "reference_source",
+                    ],
+                )?;
                 let v0 = v0_value(
                     m.get("v0")
                         .ok_or_else(|| FieldError::new(format!("{p}.v0"), "required"))?,
@@ -564,11 +631,33 @@ pub fn parse_spec(value: &Value) -> Result<SweepSpec, FieldError> {
                         "give either shear_modulus or rigid = true, not both",
                     ));
                 }
+                let reference_outcome = m
+                    .get("reference_outcome")
+                    .map(|v| outcome_value(v, &format!("{p}.reference_outcome")))
+                    .transpose()?;
+                let reference_source = m
+                    .get("reference_source")
+                    .map(|v| source_value(v, &format!("{p}.reference_source")))
+                    .transpose()?;
+                if reference_outcome.is_none() && reference_source.is_some() {
+                    return Err(FieldError::new(
+                        format!("{p}.reference_source"),
+                        "a source without an outcome: give reference_outcome (skip, transitional or sink) too",
+                    ));
+                }
+                if reference_outcome.is_some() && reference_source.is_none() && sweep_source.is_none() {
+                    return Err(FieldError::new(
+                        format!("{p}.reference_outcome"),
+                        "a reference outcome needs its source: give reference_source in this case or at the top of the sweep",
+                    ));
+                }
                 out.push(CaseSpec {
                     v0,
                     beta,
                     shear_modulus,
                     rigid,
+                    reference_outcome,
+                    reference_source,
                 });
             }
             out
@@ -588,6 +677,12 @@ pub fn parse_spec(value: &Value) -> Result<SweepSpec, FieldError> {
         None => None,
         Some(v) => Some(integer(v, "max_attempts", 1, 20)? as u32),
     };
+    if sweep_source.is_some() && !cases.iter().any(|c| c.reference_outcome.is_some()) {
+        return Err(FieldError::new(
+            "reference_source",
+            "no case gives a reference_outcome for this source to apply to",
+        ));
+    }
     Ok(SweepSpec {
         name,
         scenario,
@@ -595,7 +690,37 @@ pub fn parse_spec(value: &Value) -> Result<SweepSpec, FieldError> {
         cases,
         priority,
         max_attempts,
+        reference_source: sweep_source,
     })
+}
+
+fn outcome_value(v: &Value, field: &str) -> Result<Outcome, FieldError> {
+    let expected = "expected one of: skip, transitional, sink";
+    match v {
+        Value::String(s) => Outcome::parse(s)
+            .ok_or_else(|| FieldError::new(field, format!("{s:?} is not an outcome; {expected}"))),
+        other => Err(FieldError::new(
+            field,
+            format!("{expected}; got {}", json_kind(other)),
+        )),
+    }
+}
+
+fn source_value(v: &Value, field: &str) -> Result<String, FieldError> {
+    let Value::String(s) = v else {
+        return Err(FieldError::new(
+            field,
+            format!("expected a string naming the source, got {}", json_kind(v)),
+        ));
+    };
+    let s = s.trim();
+    if s.is_empty() || s.chars().count() > MAX_SOURCE || !s.chars().all(printable_name_char) {
+        return Err(FieldError::new(
+            field,
+            format!("must be 1 to {MAX_SOURCE} printable characters (no control or bidirectional formatting characters)"),
+        ));
+    }
+    Ok(s.to_owned())
 }
 
 fn reject_non_finite(v: &Value, field: &str) -> Result<(), FieldError> {
@@ -703,6 +828,78 @@ mod tests {
         assert_eq!(e.field, "grid");
         assert!(e.message.contains("1100"), "{e}");
     }
+
+    /// Reference outcomes: read with their source (the case's own, else the sweep's), kept
+    /// out of the input hash, and bad values rejected naming the field.
+    #[test]
+    fn reference_outcomes_are_read_and_checked() {
+        let m = models();
+        let l = Limits::default();
+        let text = r#"{"name": "r", "scenario": {"model": "synthetic"}, "reference_source": "Table 7",
+            "cases": [{"v0": 10, "beta": 20, "reference_outcome": "sink"},
+                      {"v0": 20, "beta": 20, "reference_outcome": "skip", "reference_source": "Figure 6"},
+                      {"v0": 30, "beta": 20}]}"#;
+        let s = from_json(text, &m, &l).unwrap();
+        let refs: Vec<Option<Reference>> = s.cases.iter().map(|c| c.reference.clone()).collect();
+        assert_eq!(
+            refs,
+            vec![
+                Some(Reference {
+                    outcome: Outcome::Sink,
+                    source: "Table 7".into()
+                }),
+                Some(Reference {
+                    outcome: Outcome::Skip,
+                    source: "Figure 6".into()
+                }),
+                None
+            ]
+        );
+        let bare = from_json(
+            r#"{"name": "r", "scenario": {"model": "synthetic"}, "cases": [{"v0": 10, "beta": 20}]}"#,
+            &m,
+            &l,
+        )
+        .unwrap();
+        assert_eq!(s.cases[0].input_hash, bare.cases[0].input_hash);
+        let bad = [
+            (
+                r#"{"name": "x", "reference_source": "T", "cases": [{"v0": 10, "beta": 20, "reference_outcome": "skips"}]}"#,
+                "cases[0].reference_outcome",
+                "\"skips\" is not an outcome; expected one of: skip, transitional, sink",
+            ),
+            (
+                r#"{"name": "x", "reference_source": "T", "cases": [{"v0": 10, "beta": 20, "reference_outcome": 2}]}"#,
+                "cases[0].reference_outcome",
+                "got a number",
+            ),
+            (
+                r#"{"name": "x", "cases": [{"v0": 10, "beta": 20, "reference_outcome": "skip"}]}"#,
+                "cases[0].reference_outcome",
+                "needs its source",
+            ),
+            (
+                r#"{"name": "x", "cases": [{"v0": 10, "beta": 20, "reference_source": "T"}]}"#,
+                "cases[0].reference_source",
+                "without an outcome",
+            ),
+            (
+                r#"{"name": "x", "reference_source": " ", "cases": [{"v0": 10, "beta": 20, "reference_outcome": "skip"}]}"#,
+                "reference_source",
+                "printable characters",
+            ),
+            (
+                r#"{"name": "x", "reference_source": "T", "grid": {"v0": [10], "beta": [20]}}"#,
+                "reference_source",
+                "no case gives a reference_outcome",
+            ),
+        ];
+        for (text, field, why) in bad {
+            let e = from_json(text, &m, &l).unwrap_err();
+            assert_eq!(e.field, field, "{text}: {e}");
+            assert!(e.message.contains(why), "{text}: {e}");
+        }
+    }
 }
 
 #[cfg(test)]
@@ -749,5 +946,33 @@ mod sweep_files {
                 .iter()
                 .all(|c| c.case.shear_modulus == Some(89_170.0) && c.case.model() == "rom")
         );
+        // The reference outcomes are the paper's, as data/measured/seed-table7.csv records them.
+        let measured = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../data/measured/seed-table7.csv"
+        ))
+        .unwrap();
+        let paper: Vec<(f64, f64, Outcome)> = measured
+            .lines()
+            .filter(|l| !l.starts_with('#') && !l.starts_with("v0"))
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                (
+                    f[1].parse().unwrap(),
+                    f[0].parse().unwrap(),
+                    Outcome::parse(f[4]).unwrap(),
+                )
+            })
+            .collect();
+        assert_eq!(paper.len(), 9);
+        for c in &t7.cases {
+            let r = c.reference.as_ref().expect("every Table 7 case carries the paper's outcome");
+            let want = paper
+                .iter()
+                .find(|p| p.0 == c.case.beta && p.1 == c.case.v0)
+                .expect("a Table 7 case");
+            assert_eq!(r.outcome, want.2, "beta {} v0 {}", c.case.beta, c.case.v0);
+            assert!(r.source.contains("Table 7"), "{}", r.source);
+        }
     }
 }

@@ -72,6 +72,7 @@ pub fn synthetic_metrics(v0: f64, beta_deg: f64, shear_modulus: Option<f64>) -> 
         outcome,
         energy_ratio: Some(energy_ratio),
         collision_time: Some(t_c),
+        collision_time_censored: false,
         deformation_time: Some(t_d),
         exit_speed: (!sinks).then_some(0.8 * v0),
         exit_angle: (!sinks).then_some(beta_deg / 2.0),

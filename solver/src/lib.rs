@@ -16,6 +16,7 @@ pub mod fluid;
 pub mod material;
 pub mod mesh;
 pub mod metrics;
+pub mod output;
 pub mod rom;
 pub mod run;
 pub mod scenario;

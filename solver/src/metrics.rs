@@ -5,6 +5,9 @@
 //! * **contact**: the sphere touches water at a sample when the model says so (CEL: any
 //!   coupling point penetrates water; ROM: a wetted area exists).
 //! * **collision time t_c** (s): total time in contact, summed over every contact interval.
+//!   A run that ends while the sphere is still in contact (a long skim reaching the run's
+//!   end, a sphere entrained under the surface) knows only a lower bound: its t_c is
+//!   *censored* (`Summary::collision_time_censored`), t_c >= the value.
 //! * **deformation time t_d** (s): from the first contact to the first peak of the sphere's
 //!   deformation, measured by its aspect ratio (longest over shortest principal extent): the
 //!   first local maximum that reaches at least half of the largest excess (AR_max - 1). By
@@ -302,6 +305,9 @@ pub struct Summary {
     pub energy_ratio: f64,
     /// Total time in contact t_c (s).
     pub collision_time: f64,
+    /// The run ended in contact, so `collision_time` is a lower bound (module docs).
+    #[serde(default)]
+    pub collision_time_censored: bool,
     /// Deformation time t_d (s), if the sphere deforms.
     pub deformation_time: Option<f64>,
     /// Exit speed (m/s).
@@ -471,6 +477,7 @@ impl Summary {
             final_outcome: Some(final_outcome(&last)),
             energy_ratio: series.strain.iter().copied().fold(0.0, f64::max) / e0,
             collision_time,
+            collision_time_censored: last.contact,
             deformation_time,
             exit_speed: vx.hypot(vy),
             exit_angle: vy.atan2(vx).to_degrees(),
@@ -508,7 +515,7 @@ mod tests {
 
     #[test]
     fn collision_and_deformation_times() {
-        let s = series(&[
+        let samples = [
             (0.0, false, 1.0, -1.0, 0.001),
             (1.0, true, 1.0, -1.0, 0.0),
             (2.0, true, 1.2, 0.0, -0.01),
@@ -516,9 +523,15 @@ mod tests {
             (4.0, true, 1.3, 1.0, -0.005),
             (5.0, false, 1.1, 2.0, 0.001),
             (6.0, false, 1.0, 2.0, 0.01),
-        ]);
+        ];
+        let s = series(&samples);
         let m = Summary::evaluate(&s, 1.0).unwrap();
         assert_eq!(m.collision_time, 4.0);
+        assert!(!m.collision_time_censored);
+        // The same run cut while still in contact: t_c is only a lower bound.
+        let c = Summary::evaluate(&series(&samples[..4]), 1.0).unwrap();
+        assert_eq!(c.collision_time, 2.0);
+        assert!(c.collision_time_censored);
         assert_eq!(m.deformation_time, Some(2.0));
         // Read 10 ms after the first contact at t = 1 s: the next sample, in contact and
         // level (v_y = 0); the run ends clear and rising.

@@ -20,7 +20,7 @@ pub fn routes<S: Store>() -> Router<AppState<S>> {
 }
 
 /// The CSV columns of `?format=csv`, SI units (times in s).
-pub const CSV_HEADER: [&str; 18] = [
+pub const CSV_HEADER: [&str; 22] = [
     "case_id",
     "ordinal",
     "state",
@@ -33,12 +33,16 @@ pub const CSV_HEADER: [&str; 18] = [
     "outcome",
     "energy_ratio",
     "collision_time",
+    "collision_time_censored",
     "deformation_time",
     "exit_speed",
     "exit_angle",
     "max_aspect_ratio",
     "wall_time",
     "error",
+    "reference_outcome",
+    "reference_source",
+    "agrees_with_reference",
 ];
 
 fn opt(v: Option<f64>) -> String {
@@ -78,12 +82,16 @@ fn csv_rows(cases: &[CaseRow], header: bool) -> String {
             m.map(|m| m.outcome.as_str().to_owned()).unwrap_or_default(),
             opt(m.and_then(|m| m.energy_ratio)),
             opt(m.and_then(|m| m.collision_time)),
+            m.map(|m| m.collision_time_censored.to_string()).unwrap_or_default(),
             opt(m.and_then(|m| m.deformation_time)),
             opt(m.and_then(|m| m.exit_speed)),
             opt(m.and_then(|m| m.exit_angle)),
             opt(m.and_then(|m| m.max_aspect_ratio)),
             opt(c.wall_time),
             c.error.clone().unwrap_or_default(),
+            c.reference_outcome.map(|o| o.as_str().to_owned()).unwrap_or_default(),
+            c.reference_source.clone().unwrap_or_default(),
+            c.agrees_with_reference.map(|a| a.to_string()).unwrap_or_default(),
         ]);
     }
     String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()

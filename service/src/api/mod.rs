@@ -8,7 +8,7 @@
 //! | `GET /api/sweeps/{id}/cases` | the cases and their metrics (`?format=csv` for CSV, `?after=ID&limit=N` for a page) |
 //! | `POST /api/sweeps/{id}/cancel` | cancel queued cases, stop running ones |
 //! | `POST /api/sweeps/{id}/retry` | queue discarded and cancelled cases again |
-//! | `GET /api/sweeps/{id}/phase-map` | `?metric=&shear_modulus=&format=json|svg` |
+//! | `GET /api/sweeps/{id}/phase-map` | `?metric=&shear_modulus=&format=json|svg|csv` |
 //! | `GET /api/sweeps/{id}/phase-map.svg` | the same as a picture |
 //! | `GET /api/cases/{id}` | a case: inputs, metrics, time series, attempts |
 //! | `GET /api/workers` | worker processes (host, pid, job), heartbeats, what each runs |

@@ -37,6 +37,7 @@ use crate::store::{StateCounts, Store};
         crate::store::AttemptRow,
         crate::store::StateCounts,
         crate::store::SweepSummary,
+        crate::store::ReferenceAgreement,
         crate::store::SweepCreated,
         crate::store::CancelSummary,
         crate::model::Metrics,

@@ -15,7 +15,7 @@ use super::sweeps::SweepView;
 use super::{ApiError, AppState, path_id};
 use crate::model::stiffness_label;
 use crate::phase_map::Metric;
-use crate::store::Store;
+use crate::store::{ReferenceAgreement, Store};
 
 /// The one piece of script on the pages: each phase map's `onload` attribute records the
 /// decoded width. The content security policy allows exactly this handler, by its hash
@@ -199,6 +199,25 @@ pub async fn sweep_page<S: Store>(
         counts_cells(&v),
         v.summary.reused
     );
+    let agreement = ReferenceAgreement::of(&cases);
+    if let Some(sentence) = agreement.sentence() {
+        let mut sources: Vec<&str> = Vec::new();
+        for src in cases.iter().filter_map(|c| c.reference_source.as_deref()) {
+            if !sources.contains(&src) {
+                sources.push(src);
+            }
+        }
+        let _ = write!(
+            b,
+            "<p id=\"reference-agreement\" data-agree=\"{}\" data-compared=\"{}\" data-with-reference=\"{}\"><strong>{}</strong>\
+             <br><small>reference: {}</small></p>",
+            agreement.agree,
+            agreement.compared,
+            agreement.with_reference,
+            escape(&sentence),
+            escape(&sources.join("; "))
+        );
+    }
     let mut stiffnesses: Vec<(f64, String)> = Vec::new();
     for c in &cases {
         let l = stiffness_label(c.shear_modulus, c.rigid);
@@ -235,15 +254,24 @@ pub async fn sweep_page<S: Store>(
         b,
         "<h2>Cases</h2><p><a href=\"/api/sweeps/{id}/cases?format=csv\">CSV</a> · <a href=\"/api/sweeps/{id}/cases\">JSON</a></p>\
          <table id=\"cases\"><tr><th>case</th><th>V0 (m/s)</th><th>beta (deg)</th><th>G (Pa)</th><th class=\"l\">state</th>\
-         <th class=\"l\">outcome</th><th>energy ratio</th><th>t_c (ms)</th><th>t_d (ms)</th><th>wall (s)</th><th class=\"l\">note</th></tr>"
+         <th class=\"l\">outcome</th><th class=\"l\">reference</th><th>energy ratio</th><th>t_c (ms)</th><th>t_d (ms)</th><th>wall (s)</th><th class=\"l\">note</th></tr>"
     );
     let f = |x: Option<f64>, s: f64| x.map(|x| format!("{:.3}", x * s)).unwrap_or_default();
     for c in cases.iter().take(2000) {
         let m = c.metrics.as_ref();
+        let reference = match (c.reference_outcome, c.agrees_with_reference) {
+            (None, _) => String::new(),
+            (Some(r), Some(true)) => format!("{} ✓", r.as_str()),
+            (Some(r), Some(false)) => format!("{} ✗", r.as_str()),
+            (Some(r), None) => r.as_str().to_owned(),
+        };
+        let agrees = c.agrees_with_reference.map_or("", |a| if a { "yes" } else { "no" });
+        let censored = m.is_some_and(|m| m.collision_time_censored);
         let _ = write!(
             b,
-            "<tr><td><a href=\"/api/cases/{}\">{}</a></td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td>\
-             <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
+            "<tr class=\"case\" data-id=\"{}\" data-agrees=\"{agrees}\"><td><a href=\"/api/cases/{}\">{}</a></td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td>\
+             <td class=\"l\">{}</td><td>{}</td><td{}>{}{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
+            c.id,
             c.id,
             c.id,
             c.v0,
@@ -251,7 +279,14 @@ pub async fn sweep_page<S: Store>(
             stiffness_label(c.shear_modulus, c.rigid),
             c.state.as_str(),
             m.map(|m| m.outcome.as_str()).unwrap_or(""),
+            reference,
             f(m.and_then(|m| m.energy_ratio), 1.0),
+            if censored {
+                " title=\"still in contact when the run ended: t_c is a lower bound\""
+            } else {
+                ""
+            },
+            if censored { "≥ " } else { "" },
             f(m.and_then(|m| m.collision_time), 1e3),
             f(m.and_then(|m| m.deformation_time), 1e3),
             f(c.wall_time, 1.0),

@@ -1,4 +1,4 @@
-//! `/api/sweeps/{id}/phase-map`: a metric over V0 x beta at one stiffness, JSON or SVG.
+//! `/api/sweeps/{id}/phase-map`: a metric over V0 x beta at one stiffness, JSON, SVG or CSV.
 use std::collections::HashMap;
 
 use axum::extract::rejection::{PathRejection, QueryRejection};
@@ -21,6 +21,8 @@ pub enum MapFormat {
     Json,
     /// An SVG picture.
     Svg,
+    /// CSV, one row per case drawn.
+    Csv,
 }
 
 /// The routes of this module.
@@ -49,19 +51,21 @@ fn svg(map: &PhaseMap) -> Response {
 
 /// The phase map of a metric: `metric` = outcome (default), energy_ratio, collision_time or
 /// deformation_time; `shear_modulus` = a modulus in Pa or `rigid` (needed when the sweep
-/// has several); `format` = json (default) or svg.
+/// has several); `format` = json (default), svg or csv. Each cell marks a censored value
+/// (a collision time that is a lower bound) and the agreement with a reference outcome.
 #[utoipa::path(
     get, path = "/api/sweeps/{id}/phase-map", tag = "phase maps",
     params(
         ("id" = i64, Path, description = "Sweep id"),
         ("metric" = Option<Metric>, Query, description = "outcome | energy_ratio | collision_time | deformation_time"),
         ("shear_modulus" = Option<String>, Query, description = "stiffness: modulus in Pa, or `rigid`"),
-        ("format" = Option<MapFormat>, Query, description = "json (default) or svg"),
+        ("format" = Option<MapFormat>, Query, description = "json (default), svg or csv"),
     ),
     responses(
-        (status = 200, description = "The grid as JSON, or the picture with format=svg", content(
+        (status = 200, description = "The grid as JSON, the picture with format=svg, a table with format=csv", content(
             (PhaseMap = "application/json"),
-            (String = "image/svg+xml")
+            (String = "image/svg+xml"),
+            (String = "text/csv")
         )),
         (status = 400, body = super::error::ErrorBody), (status = 404, body = super::error::ErrorBody)
     )
@@ -77,9 +81,15 @@ pub async fn phase_map_any<S: Store>(
     match q.get("format").map(String::as_str) {
         None | Some("json") => Ok(Json(map).into_response()),
         Some("svg") => Ok(svg(&map)),
+        Some("csv") => Ok((
+            StatusCode::OK,
+            [(header::CONTENT_TYPE, "text/csv; charset=utf-8")],
+            phase_map::to_csv(&map),
+        )
+            .into_response()),
         Some(other) => Err(ApiError::bad_request(FieldError::new(
             "format",
-            format!("{other:?}: expected json or svg"),
+            format!("{other:?}: expected json, svg or csv"),
         ))),
     }
 }

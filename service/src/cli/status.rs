@@ -46,6 +46,11 @@ fn print(sweeps: &[SweepSummary]) {
             pct
         );
     }
+    for s in sweeps {
+        if let Some(line) = s.reference_agreement.sentence() {
+            println!("sweep {}: {line}", s.id);
+        }
+    }
 }
 
 /// Runs `ricochet status`.
@@ -115,5 +120,10 @@ fn summary_from_json(v: &serde_json::Value) -> anyhow::Result<SweepSummary> {
         finished_at: v["finished_at"].as_i64(),
         compute_time: v["compute_time"].as_f64().unwrap_or(0.0),
         mean_case_time: v["mean_case_time"].as_f64(),
+        reference_agreement: ricochet_service::store::ReferenceAgreement {
+            with_reference: v["reference_agreement"]["with_reference"].as_u64().unwrap_or(0),
+            compared: v["reference_agreement"]["compared"].as_u64().unwrap_or(0),
+            agree: v["reference_agreement"]["agree"].as_u64().unwrap_or(0),
+        },
     })
 }

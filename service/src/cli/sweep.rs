@@ -1,6 +1,9 @@
 //! `ricochet sweep FILE`: run a sweep on the embedded default queue (an SQLite file) with
 //! in-process workers, show a progress bar, then print the results table and the phase
 //! map, and write the phase maps as SVG. A second run of the same file reuses every result.
+//! Cases that carry a reference outcome show it beside the computed one, and the count of
+//! agreements closes the table ("9/9 agree with the reference"); a collision time whose run
+//! ended in contact is printed as a lower bound (">=").
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -8,7 +11,7 @@ use std::time::{Duration, Instant};
 use clap::Args;
 use ricochet_service::model::{ModelRegistry, stiffness_label};
 use ricochet_service::phase_map::{self, Metric, Stiffness};
-use ricochet_service::store::{CaseRow, Store};
+use ricochet_service::store::{CaseRow, ReferenceAgreement, Store};
 use ricochet_service::sweep::{self, Limits};
 use ricochet_service::worker::WorkerPool;
 
@@ -107,6 +110,9 @@ async fn run_sweep<S: Store>(
     let summary = store.sweep(id).await?;
     let cases = store.cases(id).await?;
     print_table(&cases);
+    if let Some(line) = ReferenceAgreement::of(&cases).sentence() {
+        println!("{line}");
+    }
     println!();
     std::fs::create_dir_all(&args.out)?;
     let mut stiffnesses: Vec<(f64, String)> = Vec::new();
@@ -175,14 +181,20 @@ fn print_table(cases: &[CaseRow]) {
     let f = |x: Option<f64>, scale: f64, w: usize| {
         x.map_or_else(|| format!("{:>w$}", "-"), |x| format!("{:>w$.3}", x * scale))
     };
+    let with_reference = cases.iter().any(|c| c.reference_outcome.is_some());
     println!(
-        "{:>5} {:>8} {:>6} {:>10} {:<10} {:<12} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>8}",
+        "{:>5} {:>8} {:>6} {:>10} {:<10} {:<12} {}{:>8} {:>9} {:>8} {:>8} {:>8} {:>7} {:>8}",
         "case",
         "V0 m/s",
         "beta",
         "G Pa",
         "state",
         "outcome",
+        if with_reference {
+            format!("{:<21}", "reference")
+        } else {
+            String::new()
+        },
         "E_ratio",
         "t_c ms",
         "t_d ms",
@@ -193,16 +205,30 @@ fn print_table(cases: &[CaseRow]) {
     );
     for c in cases {
         let m = c.metrics.as_ref();
+        let reference = if with_reference {
+            let mark = match c.agrees_with_reference {
+                Some(true) => "agrees",
+                Some(false) => "DIFFERS",
+                None => "",
+            };
+            format!("{:<12} {mark:<7} ", c.reference_outcome.map_or("-", |o| o.as_str()))
+        } else {
+            String::new()
+        };
+        let censored = m.is_some_and(|m| m.collision_time_censored);
+        let t_c = f(m.and_then(|m| m.collision_time), 1e3, 7);
         println!(
-            "{:>5} {:>8} {:>6} {:>10} {:<10} {:<12} {} {} {} {} {} {} {}{}",
+            "{:>5} {:>8} {:>6} {:>10} {:<10} {:<12} {}{} {}{} {} {} {} {} {}{}",
             c.id,
             c.v0,
             c.beta,
             stiffness_label(c.shear_modulus, c.rigid),
             c.state.as_str(),
             m.map_or("-", |m| m.outcome.as_str()),
+            reference,
             f(m.and_then(|m| m.energy_ratio), 1.0, 8),
-            f(m.and_then(|m| m.collision_time), 1e3, 8),
+            if censored { ">=" } else { "  " },
+            t_c,
             f(m.and_then(|m| m.deformation_time), 1e3, 8),
             f(m.and_then(|m| m.exit_speed), 1.0, 8),
             f(m.and_then(|m| m.exit_angle), 1.0, 8),

@@ -24,7 +24,7 @@ use serde_json::Value;
 use utoipa::ToSchema;
 
 use crate::lease::{AfterFailure, CaseState, QueuePolicy};
-use crate::model::{CaseOutput, Metrics};
+use crate::model::{CaseOutput, Metrics, Outcome};
 use crate::sweep::ValidatedSweep;
 
 pub mod any;
@@ -206,6 +206,53 @@ pub struct SweepSummary {
     pub compute_time: f64,
     /// Mean wall time of a computed case, s.
     pub mean_case_time: Option<f64>,
+    /// How the computed outcomes compare with the cases' reference outcomes.
+    pub reference_agreement: ReferenceAgreement,
+}
+
+/// Computed outcomes against the reference outcomes some cases carry.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, ToSchema)]
+pub struct ReferenceAgreement {
+    /// Cases that carry a reference outcome.
+    pub with_reference: u64,
+    /// Of those, the completed ones (compared).
+    pub compared: u64,
+    /// Of those, the ones whose computed outcome equals the reference.
+    pub agree: u64,
+}
+
+impl ReferenceAgreement {
+    /// Counts over `cases`.
+    pub fn of<'a>(cases: impl IntoIterator<Item = &'a CaseRow>) -> ReferenceAgreement {
+        let mut a = ReferenceAgreement::default();
+        for c in cases {
+            if c.reference_outcome.is_some() {
+                a.with_reference += 1;
+                if let Some(agrees) = c.agrees_with_reference {
+                    a.compared += 1;
+                    a.agree += u64::from(agrees);
+                }
+            }
+        }
+        a
+    }
+
+    /// `"9/9 agree with the reference"`, with the cases still without a result; `None`
+    /// when no case carries a reference.
+    pub fn sentence(&self) -> Option<String> {
+        if self.with_reference == 0 {
+            return None;
+        }
+        let mut s = format!("{}/{} agree with the reference", self.agree, self.compared);
+        let waiting = self.with_reference - self.compared;
+        if waiting > 0 {
+            s.push_str(&format!(
+                " ({waiting} more case{} with a reference not completed)",
+                if waiting == 1 { "" } else { "s" }
+            ));
+        }
+        Some(s)
+    }
 }
 
 /// One case with its result, if any.
@@ -251,6 +298,13 @@ pub struct CaseRow {
     pub wall_time: Option<f64>,
     /// Model version that produced the result.
     pub solver_version: Option<String>,
+    /// The outcome a reference reports for this case.
+    pub reference_outcome: Option<Outcome>,
+    /// Where the reference outcome comes from.
+    pub reference_source: Option<String>,
+    /// Whether the computed outcome equals the reference outcome: `None` without a
+    /// reference or before the case has a result.
+    pub agrees_with_reference: Option<bool>,
 }
 
 /// One lease granted on a case.

@@ -282,8 +282,9 @@ async fn end_attempt(
 
 const CASE_COLUMNS: &str = "c.id, c.sweep_id, c.ordinal, c.state, c.attempt, c.v0, c.beta, c.shear_modulus, c.rigid,
     c.input_hash, c.reused, c.cancel_requested, c.worker, c.last_error, c.available_at, c.started_at, c.finished_at,
-    r.outcome, r.energy_ratio, r.collision_time, r.deformation_time, r.exit_speed, r.exit_angle,
-    r.max_aspect_ratio, r.wall_time, r.solver_version";
+    c.reference_outcome, c.reference_source,
+    r.outcome, r.energy_ratio, r.collision_time, r.collision_time_censored, r.deformation_time, r.exit_speed,
+    r.exit_angle, r.max_aspect_ratio, r.wall_time, r.solver_version";
 
 const SWEEP_SUMMARY: &str = "SELECT s.id, s.name, s.priority, s.max_attempts, s.created_at, s.cancelled_at,
     COUNT(c.id) FILTER (WHERE c.state = 'queued') AS n_queued,
@@ -297,7 +298,11 @@ const SWEEP_SUMMARY: &str = "SELECT s.id, s.name, s.priority, s.max_attempts, s.
     CASE WHEN COUNT(c.id) > 0 AND COUNT(c.id) FILTER (WHERE c.state IN ('queued', 'running', 'retryable')) = 0
          THEN MAX(c.finished_at) END AS finished_at,
     COALESCE(SUM(r.wall_time) FILTER (WHERE NOT c.reused), 0.0::float8) AS compute_time,
-    AVG(r.wall_time) FILTER (WHERE NOT c.reused) AS mean_case_time
+    AVG(r.wall_time) FILTER (WHERE NOT c.reused) AS mean_case_time,
+    COUNT(c.id) FILTER (WHERE c.reference_outcome IS NOT NULL) AS n_reference,
+    COUNT(c.id) FILTER (WHERE c.reference_outcome IS NOT NULL AND c.state = 'completed' AND r.outcome IS NOT NULL)
+      AS n_compared,
+    COUNT(c.id) FILTER (WHERE c.state = 'completed' AND c.reference_outcome = r.outcome) AS n_agree
     FROM sweeps s LEFT JOIN cases c ON c.sweep_id = s.id LEFT JOIN results r ON r.id = c.result_id";
 
 fn not_found_sweep(id: i64) -> StoreError {
@@ -364,6 +369,8 @@ impl Store for PostgresStore {
         let mut betas = Vec::with_capacity(n);
         let mut moduli: Vec<Option<f64>> = Vec::with_capacity(n);
         let mut rigids = Vec::with_capacity(n);
+        let mut ref_outcomes: Vec<Option<&str>> = Vec::with_capacity(n);
+        let mut ref_sources: Vec<Option<&str>> = Vec::with_capacity(n);
         for (ordinal, c) in sweep.cases.iter().enumerate() {
             ordinals.push(ordinal as i64);
             inputs.push(c.input.clone());
@@ -371,15 +378,19 @@ impl Store for PostgresStore {
             betas.push(c.case.beta);
             moduli.push(if c.case.rigid { None } else { c.case.shear_modulus });
             rigids.push(c.case.rigid);
+            ref_outcomes.push(c.reference.as_ref().map(|r| r.outcome.as_str()));
+            ref_sources.push(c.reference.as_ref().map(|r| r.source.as_str()));
         }
         let reused: i64 = sqlx::query_scalar(
             "WITH inserted AS (
                INSERT INTO cases (sweep_id, ordinal, state, priority, input, input_hash, v0, beta, shear_modulus,
-                 rigid, max_attempts, available_at, result_id, reused, finished_at)
+                 rigid, max_attempts, available_at, result_id, reused, finished_at, reference_outcome, reference_source)
                SELECT $1, k.ordinal, CASE WHEN r.id IS NULL THEN 'queued' ELSE 'completed' END, $2, k.input, k.hash,
-                 k.v0, k.beta, k.g, k.rigid, $3, $4, r.id, r.id IS NOT NULL, CASE WHEN r.id IS NOT NULL THEN $4::bigint END
-               FROM UNNEST($5::bigint[], $6::text[], $7::text[], $8::float8[], $9::float8[], $10::float8[], $11::bool[])
-                 AS k (ordinal, input, hash, v0, beta, g, rigid)
+                 k.v0, k.beta, k.g, k.rigid, $3, $4, r.id, r.id IS NOT NULL, CASE WHEN r.id IS NOT NULL THEN $4::bigint END,
+                 k.ref_outcome, k.ref_source
+               FROM UNNEST($5::bigint[], $6::text[], $7::text[], $8::float8[], $9::float8[], $10::float8[], $11::bool[],
+                   $12::text[], $13::text[])
+                 AS k (ordinal, input, hash, v0, beta, g, rigid, ref_outcome, ref_source)
                LEFT JOIN results r ON r.input_hash = k.hash
                ORDER BY k.ordinal
                RETURNING reused)
@@ -396,6 +407,8 @@ impl Store for PostgresStore {
         .bind(&betas)
         .bind(&moduli)
         .bind(&rigids)
+        .bind(&ref_outcomes)
+        .bind(&ref_sources)
         .fetch_one(&mut *tx)
         .await?;
         tx.commit().await?;
@@ -506,15 +519,17 @@ impl Store for PostgresStore {
         // COMMITTED the conflict check waits for a concurrent insert of the same hash, and the
         // next statement sees whichever row won.)
         sqlx::query(
-            "INSERT INTO results (input_hash, solver_version, outcome, energy_ratio, collision_time, deformation_time,
-               exit_speed, exit_angle, max_aspect_ratio, time_series, wall_time, created_at)
-             VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12) ON CONFLICT (input_hash) DO NOTHING",
+            "INSERT INTO results (input_hash, solver_version, outcome, energy_ratio, collision_time,
+               collision_time_censored, deformation_time, exit_speed, exit_angle, max_aspect_ratio, time_series,
+               wall_time, created_at)
+             VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12, $13) ON CONFLICT (input_hash) DO NOTHING",
         )
         .bind(&hash)
         .bind(&output.solver_version)
         .bind(m.outcome.as_str())
         .bind(m.energy_ratio)
         .bind(m.collision_time)
+        .bind(m.collision_time_censored)
         .bind(m.deformation_time)
         .bind(m.exit_speed)
         .bind(m.exit_angle)

@@ -8,7 +8,9 @@ use sqlx::Row;
 use sqlx::postgres::PgRow;
 use sqlx::sqlite::SqliteRow;
 
-use super::{AttemptRow, CaseRow, RunningCase, StateCounts, StoreError, SweepSummary, WorkerInfo, WorkerRow};
+use super::{
+    AttemptRow, CaseRow, ReferenceAgreement, RunningCase, StateCounts, StoreError, SweepSummary, WorkerInfo, WorkerRow,
+};
 use crate::lease::CaseState;
 use crate::model::{Metrics, Outcome};
 
@@ -89,11 +91,20 @@ pub(crate) fn case_row(row: &impl QueueRow) -> Result<CaseRow, StoreError> {
             outcome: Outcome::parse(&o).ok_or_else(|| StoreError::Corrupt(format!("outcome {o:?}")))?,
             energy_ratio: row.opt_real("energy_ratio"),
             collision_time: row.opt_real("collision_time"),
+            collision_time_censored: row.flag("collision_time_censored"),
             deformation_time: row.opt_real("deformation_time"),
             exit_speed: row.opt_real("exit_speed"),
             exit_angle: row.opt_real("exit_angle"),
             max_aspect_ratio: row.opt_real("max_aspect_ratio"),
         }),
+    };
+    let reference_outcome = match row.opt_text("reference_outcome") {
+        None => None,
+        Some(o) => Some(Outcome::parse(&o).ok_or_else(|| StoreError::Corrupt(format!("reference outcome {o:?}")))?),
+    };
+    let agrees_with_reference = match (&metrics, reference_outcome) {
+        (Some(m), Some(r)) => Some(m.outcome == r),
+        _ => None,
     };
     Ok(CaseRow {
         id: row.int("id"),
@@ -116,11 +127,15 @@ pub(crate) fn case_row(row: &impl QueueRow) -> Result<CaseRow, StoreError> {
         metrics,
         wall_time: row.opt_real("wall_time"),
         solver_version: row.opt_text("solver_version"),
+        reference_outcome,
+        reference_source: row.opt_text("reference_source"),
+        agrees_with_reference,
     })
 }
 
 /// A sweep summary (the columns of `SWEEP_SUMMARY`: the sweep's own and the `n_<state>`,
-/// `n_reused`, time and compute aggregates).
+/// `n_reused`, time and compute aggregates, and the reference counts `n_reference`,
+/// `n_compared`, `n_agree`).
 pub(crate) fn sweep_summary(row: &impl QueueRow) -> SweepSummary {
     SweepSummary {
         id: row.int("id"),
@@ -142,6 +157,11 @@ pub(crate) fn sweep_summary(row: &impl QueueRow) -> SweepSummary {
         finished_at: row.opt_int("finished_at"),
         compute_time: row.real("compute_time"),
         mean_case_time: row.opt_real("mean_case_time"),
+        reference_agreement: ReferenceAgreement {
+            with_reference: u64_of(row.int("n_reference")),
+            compared: u64_of(row.int("n_compared")),
+            agree: u64_of(row.int("n_agree")),
+        },
     }
 }
 

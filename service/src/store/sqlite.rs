@@ -172,8 +172,9 @@ async fn end_attempt(
 
 const CASE_COLUMNS: &str = "c.id, c.sweep_id, c.ordinal, c.state, c.attempt, c.v0, c.beta, c.shear_modulus, c.rigid,
     c.input_hash, c.reused, c.cancel_requested, c.worker, c.last_error, c.available_at, c.started_at, c.finished_at,
-    r.outcome, r.energy_ratio, r.collision_time, r.deformation_time, r.exit_speed, r.exit_angle,
-    r.max_aspect_ratio, r.wall_time, r.solver_version";
+    c.reference_outcome, c.reference_source,
+    r.outcome, r.energy_ratio, r.collision_time, r.collision_time_censored, r.deformation_time, r.exit_speed,
+    r.exit_angle, r.max_aspect_ratio, r.wall_time, r.solver_version";
 
 const SWEEP_SUMMARY: &str = "SELECT s.id, s.name, s.priority, s.max_attempts, s.created_at, s.cancelled_at,
     COALESCE(SUM(c.state = 'queued'), 0) AS n_queued,
@@ -186,7 +187,10 @@ const SWEEP_SUMMARY: &str = "SELECT s.id, s.name, s.priority, s.max_attempts, s.
     MIN(c.started_at) AS started_at,
     CASE WHEN SUM(c.state IN ('queued', 'running', 'retryable')) = 0 THEN MAX(c.finished_at) END AS finished_at,
     COALESCE(SUM(CASE WHEN c.reused = 0 THEN r.wall_time END), 0.0) AS compute_time,
-    AVG(CASE WHEN c.reused = 0 THEN r.wall_time END) AS mean_case_time
+    AVG(CASE WHEN c.reused = 0 THEN r.wall_time END) AS mean_case_time,
+    COALESCE(SUM(c.reference_outcome IS NOT NULL), 0) AS n_reference,
+    COALESCE(SUM(c.reference_outcome IS NOT NULL AND c.state = 'completed' AND r.outcome IS NOT NULL), 0) AS n_compared,
+    COALESCE(SUM(c.state = 'completed' AND c.reference_outcome = r.outcome), 0) AS n_agree
     FROM sweeps s LEFT JOIN cases c ON c.sweep_id = s.id LEFT JOIN results r ON r.id = c.result_id";
 
 impl Store for SqliteStore {
@@ -246,8 +250,8 @@ impl Store for SqliteStore {
             reused += u64::from(result.is_some());
             sqlx::query(
                 "INSERT INTO cases (sweep_id, ordinal, state, priority, input, input_hash, v0, beta, shear_modulus,
-                   rigid, max_attempts, available_at, result_id, reused, finished_at)
-                 VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                   rigid, max_attempts, available_at, result_id, reused, finished_at, reference_outcome, reference_source)
+                 VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
             )
             .bind(id)
             .bind(ordinal as i64)
@@ -264,6 +268,8 @@ impl Store for SqliteStore {
             .bind(result)
             .bind(result.is_some())
             .bind(result.map(|_| now))
+            .bind(c.reference.as_ref().map(|r| r.outcome.as_str()))
+            .bind(c.reference.as_ref().map(|r| r.source.as_str()))
             .execute(&mut *tx)
             .await?;
         }
@@ -380,15 +386,17 @@ impl Store for SqliteStore {
         };
         // Another identical case may have stored this hash first: keep that one.
         sqlx::query(
-            "INSERT INTO results (input_hash, solver_version, outcome, energy_ratio, collision_time, deformation_time,
-               exit_speed, exit_angle, max_aspect_ratio, time_series, wall_time, created_at)
-             VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT (input_hash) DO NOTHING",
+            "INSERT INTO results (input_hash, solver_version, outcome, energy_ratio, collision_time,
+               collision_time_censored, deformation_time, exit_speed, exit_angle, max_aspect_ratio, time_series,
+               wall_time, created_at)
+             VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT (input_hash) DO NOTHING",
         )
         .bind(&hash)
         .bind(&output.solver_version)
         .bind(m.outcome.as_str())
         .bind(m.energy_ratio)
         .bind(m.collision_time)
+        .bind(m.collision_time_censored)
         .bind(m.deformation_time)
         .bind(m.exit_speed)
         .bind(m.exit_angle)

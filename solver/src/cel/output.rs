@@ -8,15 +8,19 @@
 //!   water fraction (white void to blue water, one block of pixels per cell, y up) around
 //!   the sphere with its outline in red, as the seed's Figures 6 and 7; and with `outputs.vtk`,
 //!   `water_t{t}ms.vtk` (legacy VTK structured points: water fraction, pressure, density,
-//!   velocity) and `sphere_t{t}ms.vtk` (unstructured grid of the deformed half mesh,
-//!   hexahedra, with nodal velocity), which ParaView opens (apply its Reflect filter about
-//!   z for the whole sphere and tank).
+//!   velocity) and `sphere_t{t}ms.vtu` (VTK XML unstructured grid of the deformed half mesh:
+//!   displacement and velocity per node, Cauchy and von Mises stress and strain energy
+//!   density per element, [`crate::output::paraview`]), which ParaView opens (apply its
+//!   Reflect filter about z for the whole sphere and tank);
+//! * with `outputs.vtk`, `sphere.pvd`: the collection of the sphere's files with their
+//!   times, which ParaView opens as the impact's animation.
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use super::{CelReport, CelSimulation, diagnostics_csv};
 use crate::fem::LagrangianBody;
+use crate::output::paraview::{Collection, write_sphere_vtu};
 use crate::run::RunError;
 use crate::scenario::Scenario;
 
@@ -32,6 +36,7 @@ fn io_err(path: &Path, e: impl std::fmt::Display) -> RunError {
 pub struct SnapshotWriter {
     dir: PathBuf,
     vtk: bool,
+    sphere_files: Collection,
     /// Files written so far.
     pub files: Vec<PathBuf>,
 }
@@ -43,6 +48,7 @@ impl SnapshotWriter {
         Ok(Self {
             dir: dir.to_path_buf(),
             vtk: scenario.outputs.vtk,
+            sphere_files: Collection::default(),
             files: Vec::new(),
         })
     }
@@ -57,15 +63,23 @@ impl SnapshotWriter {
             let water = self.dir.join(format!("water_{tag}.vtk"));
             sim.water().write_vtk_file(&water).map_err(|e| io_err(&water, e))?;
             self.files.push(water);
-            let sphere = self.dir.join(format!("sphere_{tag}.vtk"));
-            write_mesh_vtk(sim.body(), sim.time(), &sphere).map_err(|e| io_err(&sphere, e))?;
+            let name = format!("sphere_{tag}.vtu");
+            let sphere = self.dir.join(&name);
+            write_sphere_vtu(sim.body(), sim.time(), &sphere).map_err(|e| io_err(&sphere, e))?;
             self.files.push(sphere);
+            self.sphere_files.push(sim.time(), name);
         }
         Ok(())
     }
 
-    /// Writes `summary.json`, `series.csv` and `diagnostics.csv`.
+    /// Writes `summary.json`, `series.csv`, `diagnostics.csv` and (with VTK files)
+    /// `sphere.pvd`.
     pub fn finish(&mut self, report: &mut CelReport) -> Result<(), RunError> {
+        if !self.sphere_files.entries.is_empty() {
+            let pvd = self.dir.join("sphere.pvd");
+            self.sphere_files.write(&pvd).map_err(|e| io_err(&pvd, e))?;
+            self.files.push(pvd);
+        }
         let summary = self.dir.join("summary.json");
         let text = serde_json::to_string_pretty(&summary_value(report)).map_err(|e| io_err(&summary, e))?;
         std::fs::write(&summary, text).map_err(|e| io_err(&summary, e))?;
@@ -182,40 +196,4 @@ fn draw_line(img: &mut [u8], w: usize, h: usize, p: (f64, f64), q: (f64, f64), r
             }
         }
     }
-}
-
-/// The deformed mesh as a legacy VTK unstructured grid of hexahedra (VTK type 12, the
-/// mesh's node order) with the nodal velocity (m/s).
-pub fn write_mesh_vtk(body: &dyn LagrangianBody, time: f64, path: &Path) -> std::io::Result<()> {
-    let mesh = body.mesh();
-    let pos = body.positions();
-    let vel = body.velocities();
-    let mut w = BufWriter::new(File::create(path)?);
-    writeln!(w, "# vtk DataFile Version 3.0")?;
-    writeln!(w, "ricochet sphere t = {time:.9e} s")?;
-    writeln!(w, "ASCII")?;
-    writeln!(w, "DATASET UNSTRUCTURED_GRID")?;
-    writeln!(w, "POINTS {} double", mesh.node_count())?;
-    for a in 0..mesh.node_count() {
-        writeln!(w, "{:e} {:e} {:e}", pos.x[a], pos.y[a], pos.z[a])?;
-    }
-    let ne = mesh.element_count();
-    writeln!(w, "CELLS {} {}", ne, ne * 9)?;
-    for e in &mesh.elements {
-        writeln!(
-            w,
-            "8 {} {} {} {} {} {} {} {}",
-            e[0], e[1], e[2], e[3], e[4], e[5], e[6], e[7]
-        )?;
-    }
-    writeln!(w, "CELL_TYPES {ne}")?;
-    for _ in 0..ne {
-        writeln!(w, "12")?;
-    }
-    writeln!(w, "POINT_DATA {}", mesh.node_count())?;
-    writeln!(w, "VECTORS velocity double")?;
-    for a in 0..mesh.node_count() {
-        writeln!(w, "{:e} {:e} {:e}", vel.x[a], vel.y[a], vel.z[a])?;
-    }
-    w.flush()
 }

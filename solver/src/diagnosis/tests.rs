@@ -52,6 +52,7 @@ impl ForwardModel for ClosedForm {
                     final_outcome: Some(outcome),
                     energy_ratio: 0.3,
                     collision_time: 0.008 * (20.0 / v).sqrt() * (1.0 + 0.3 * mu),
+                    collision_time_censored: false,
                     deformation_time: Some(0.005 * soft * (1.0 - 0.3 * fast) * (1.0 + 6.0 * (nu - 0.475))),
                     exit_speed: v * (0.8 - 0.5 * fast - 0.2 * mu),
                     exit_angle,

@@ -483,6 +483,12 @@ impl Solid {
         [h[0], h[1], h[2], h[3], h[4], h[5]]
     }
 
+    /// Strain energy stored in element `e` at the last evaluation (J): the elastic and
+    /// Maxwell-branch energy of the law with the mean-dilatation volumetric part.
+    pub fn element_stored_energy(&self, e: usize) -> f64 {
+        self.elements.scalars[SCALARS * e + S_STORED]
+    }
+
     /// Deformation gradient of element `e` at the last evaluation (row-major).
     pub fn element_deformation_gradient(&self, e: usize) -> [f64; 9] {
         let h = &self.elements.history[super::internal_force::HISTORY * e..][..9];

@@ -1,0 +1,17 @@
+-- Reference outcomes and censored collision times.
+--
+-- A case may carry the outcome a reference reports for the same impact (a paper's table, an
+-- experiment) and where that outcome comes from; the case list, the phase maps and
+-- `ricochet sweep` compare it with the computed outcome. The reference is not part of the
+-- input hash: two cases that differ only in their reference are the same computation.
+ALTER TABLE cases ADD COLUMN reference_outcome TEXT
+    CHECK (reference_outcome IN ('skip', 'transitional', 'sink'));
+ALTER TABLE cases ADD COLUMN reference_source TEXT;
+
+-- A run that ended while the sphere was still in contact with the water knows only a lower
+-- bound of its collision time: t_c >= the stored value. Results stored before this column
+-- existed are marked from their time series (the last sample's contact flag) where it was kept.
+ALTER TABLE results ADD COLUMN collision_time_censored INTEGER NOT NULL DEFAULT 0;
+UPDATE results SET collision_time_censored = 1
+    WHERE time_series IS NOT NULL AND json_valid(time_series)
+      AND json_extract(time_series, '$.series.contact[#-1]') = 1;

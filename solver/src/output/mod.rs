@@ -1,0 +1,7 @@
+//! Files for people and for ParaView, written from a run's state or its report.
+//!
+//! * [`paraview`]: the sphere's deformed mesh as VTK XML unstructured grids (`.vtu`) with,
+//!   per element, the Cauchy stress tensor, the von Mises stress and the strain energy
+//!   density, and per node the displacement and the velocity; and a `.pvd` collection that
+//!   lists every snapshot with its time, so ParaView opens a run as an animation.
+pub mod paraview;
