@@ -397,7 +397,7 @@ pub fn to_svg(map: &PhaseMap) -> String {
         if !map.reference_sources.is_empty() {
             let _ = write!(
                 s,
-                r#"<text x="10" y="56" dx="{}" fill="#555555"><title>{}</title>(source)</text>"#,
+                r##"<text x="10" y="56" dx="{}" fill="#555555"><title>{}</title>(source)</text>"##,
                 8.0 + 7.0 * a.chars().count() as f64,
                 escape(&map.reference_sources.join("; "))
             );

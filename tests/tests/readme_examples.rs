@@ -72,13 +72,30 @@ fn is_cel_run(line: &str) -> bool {
     line.starts_with("ricochet run") && !line.contains("--model rom")
 }
 
+/// The tour's commands are independent (each in its own scratch directory), so they run two
+/// at a time, one per core; every one must pass.
 #[test]
 fn the_readme_tour_runs_as_written() {
     let lines = commands_after("## A short tour");
     assert!(lines.len() >= 8, "the tour has {} commands", lines.len());
-    for line in lines.iter().filter(|l| !is_long_lived(l) && !is_cel_run(l)) {
-        run(line);
-    }
+    let todo: Vec<&String> = lines.iter().filter(|l| !is_long_lived(l) && !is_cel_run(l)).collect();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..2)
+            .map(|_| {
+                scope.spawn(|| {
+                    while let Some(line) = todo.get(next.fetch_add(1, std::sync::atomic::Ordering::Relaxed)) {
+                        run(line);
+                    }
+                })
+            })
+            .collect();
+        for w in workers {
+            if let Err(panic) = w.join() {
+                std::panic::resume_unwind(panic);
+            }
+        }
+    });
 }
 
 #[test]

@@ -13,9 +13,11 @@
 //!   density per element, [`crate::output::paraview`]), which ParaView opens (apply its
 //!   Reflect filter about z for the whole sphere and tank);
 //! * with `outputs.vtk`, `sphere.pvd`: the collection of the sphere's files with their
-//!   times, which ParaView opens as the impact's animation.
+//!   times, which ParaView opens as the impact's animation;
+//! * `trajectory.svg`: the centre's height, the path angle and the energy ratios against
+//!   time ([`crate::output::plots`]).
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use super::{CelReport, CelSimulation, diagnostics_csv};
@@ -87,6 +89,16 @@ impl SnapshotWriter {
         let series = self.dir.join("series.csv");
         std::fs::write(&series, report.report.series.to_csv()).map_err(|e| io_err(&series, e))?;
         self.files.push(series);
+        let plot = self.dir.join("trajectory.svg");
+        let rep = &report.report;
+        let title = format!(
+            "V0 = {} m/s, beta = {} deg: {}",
+            rep.scenario.impact.v0,
+            rep.scenario.impact.beta,
+            rep.summary.outcome.name()
+        );
+        crate::output::plots::write_trajectory_svg(&rep.series, &title, &plot).map_err(|e| io_err(&plot, e))?;
+        self.files.push(plot);
         let diag = self.dir.join("diagnostics.csv");
         std::fs::write(&diag, diagnostics_csv(&report.diagnostics)).map_err(|e| io_err(&diag, e))?;
         self.files.push(diag);

@@ -4,4 +4,7 @@
 //!   per element, the Cauchy stress tensor, the von Mises stress and the strain energy
 //!   density, and per node the displacement and the velocity; and a `.pvd` collection that
 //!   lists every snapshot with its time, so ParaView opens a run as an animation.
+//! * [`plots`]: the run at a glance, the centre's height, the path angle and the energy
+//!   ratios against time, as an SVG.
 pub mod paraview;
+pub mod plots;
