@@ -635,17 +635,17 @@ pub fn to_text(map: &PhaseMap) -> String {
     if map.cells.iter().flatten().flatten().any(|c| c.censored) {
         let _ = writeln!(s, ">=: still in contact when the run ended; t_c is at least the value");
     }
-    if map.metric == Metric::Outcome {
-        if let Some(a) = map.reference_agreement.and_then(|a| a.sentence()) {
-            let disagree = map
-                .cells
-                .iter()
-                .flatten()
-                .flatten()
-                .any(|c| c.agrees_with_reference == Some(false));
-            let mark = if disagree { " (* marks a disagreeing case)" } else { "" };
-            let _ = writeln!(s, "{a}{mark}");
-        }
+    if map.metric == Metric::Outcome
+        && let Some(a) = map.reference_agreement.and_then(|a| a.sentence())
+    {
+        let disagree = map
+            .cells
+            .iter()
+            .flatten()
+            .flatten()
+            .any(|c| c.agrees_with_reference == Some(false));
+        let mark = if disagree { " (* marks a disagreeing case)" } else { "" };
+        let _ = writeln!(s, "{a}{mark}");
     }
     s
 }

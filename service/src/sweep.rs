@@ -221,7 +221,9 @@ pub fn validate(value: &Value, models: &ModelRegistry, limits: &Limits) -> Resul
     let default_g = model.default_shear_modulus(&scenario);
     let version = model.version();
 
-    let mut raw: Vec<(String, f64, f64, Option<f64>, bool, Option<Reference>)> = Vec::new();
+    // (field, v0, beta, shear modulus, rigid, reference) per case, in order.
+    type RawCase = (String, f64, f64, Option<f64>, bool, Option<Reference>);
+    let mut raw: Vec<RawCase> = Vec::new();
     if let Some(grid) = &spec.grid {
         let mut stiffness: Vec<(Option<f64>, bool)> = grid.shear_modulus.iter().map(|&g| (Some(g), false)).collect();
         if grid.rigid {

@@ -31,7 +31,14 @@
 //! errors, whichever is larger, as in `diagnosis_rom.rs`; the standard error itself must be
 //! below 0.02 (so the 3-sigma branch cannot excuse a fit that pins down nothing).
 //!
+//! Both draws share the recorded conditions (drawn with seed 4242) and one cached forward
+//! model, and run one after the other: the null draw's synthesis is the baseline at those
+//! conditions, and the baseline and every grid point of the two candidates are the same runs
+//! in both diagnoses, so the second finds them computed. Each batch still uses every core.
+//!
 //! Run: `cargo test -p ricochet-solver --release --test diagnosis_cel -- --nocapture`.
+use std::sync::{LazyLock, Mutex};
+
 use rand::{Rng, SeedableRng};
 use ricochet_solver::diagnosis::{
     CEL_FD_STEP, CachedForward, DiagnoseOptions, Diagnosis, ErrorModel, FitEffort, LocalForward, NoiseModel, diagnose,
@@ -41,6 +48,16 @@ use ricochet_solver::material::elastomer::SEED_NEO_HOOKEAN_MU;
 use ricochet_solver::scenario::{Extension, ModelKind, Scenario};
 
 const IMPACTS: usize = 8;
+
+/// The seed of the recorded conditions, the same for every draw.
+const CONDITIONS_SEED: u64 = 4242;
+
+/// The forward model of every draw, with its cache.
+static MODEL: LazyLock<CachedForward<LocalForward>> = LazyLock::new(|| CachedForward::new(LocalForward::default()));
+
+/// Held by a draw while it runs, so that the draws run in turn and the later one reuses the
+/// earlier one's runs.
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
 /// The coarse CEL scenario (see the module docs).
 fn base() -> Scenario {
@@ -97,26 +114,29 @@ fn options() -> DiagnoseOptions {
     o
 }
 
-/// Synthesizes the data with `truth` hidden, diagnoses it with the baseline CEL, prints the
-/// figures.
+/// Synthesizes the data with `truth` hidden (noise drawn with `seed`) at the shared
+/// conditions, diagnoses it with the baseline CEL, prints the figures.
 fn run_case(label: &str, truth: Option<Extension>, seed: u64) -> Diagnosis {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let started = std::time::Instant::now();
     let base = base();
-    let model = CachedForward::new(LocalForward::default());
+    let model = &*MODEL;
+    let (requested, computed) = (model.requested(), model.computed());
     let data = synthesize(
-        &model,
+        model,
         &base,
-        &conditions(seed),
+        &conditions(CONDITIONS_SEED),
         truth.as_slice(),
         NoiseModel::default(),
         seed ^ 0x5eed,
     );
     assert_eq!(data.impacts.len(), IMPACTS, "a synthetic CEL impact failed");
     let synth_time = started.elapsed().as_secs_f64();
-    let d = diagnose(&model, &base, &data, &options()).expect("diagnosis runs");
+    let d = diagnose(model, &base, &data, &options()).expect("diagnosis runs");
     println!(
         "{label} (seed {seed}): truth {truth:?} -> {}\n  dBIC {:?}\n  held-out RMS {:.2} -> {:.2} sigma; \
-         {} forward runs asked, {} computed (synthesis included); synthesis {synth_time:.1} s, total {:.1} s",
+         {} forward runs asked, {} computed (synthesis included; the rest were in the cache); \
+         synthesis {synth_time:.1} s, total {:.1} s",
         d.verdict,
         d.candidates
             .iter()
@@ -133,8 +153,8 @@ fn run_case(label: &str, truth: Option<Extension>, seed: u64) -> Diagnosis {
             .collect::<Vec<_>>(),
         d.gain.before,
         d.gain.after,
-        model.requested(),
-        model.computed(),
+        model.requested() - requested,
+        model.computed() - computed,
         started.elapsed().as_secs_f64()
     );
     d

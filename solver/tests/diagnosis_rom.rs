@@ -18,14 +18,14 @@
 //! RMS residual at most 1.3 sigma after. A null draw succeeds when nothing is named; a pair
 //! draw when both causes (and only they) are named.
 //!
-//! `hidden_effects_subset` (in CI) runs two single-cause draws and one null draw, all of
+//! `hidden_effects_subset_*` (in CI) run two single-cause draws and one null draw, all of
 //! which must succeed; `hidden_effects_full` (`--ignored`) runs 6 draws per
 //! cause (30), 6 null draws and 10 pairs and asserts the rates (figures in
 //! docs/guide/diagnosis-measured.md).
 use rand::{Rng, SeedableRng};
 use ricochet_solver::diagnosis::{
-    DiagnoseOptions, Diagnosis, LocalForward, NoiseModel, diagnose, realistic_conditions, search_space, synthesize,
-    threshold_conditions,
+    CachedForward, DiagnoseOptions, Diagnosis, LocalForward, NoiseModel, diagnose, realistic_conditions, search_space,
+    synthesize, threshold_conditions,
 };
 use ricochet_solver::scenario::{Extension, ModelKind, Scenario};
 
@@ -100,7 +100,10 @@ struct Draw {
 
 fn run_draw(truth: Vec<Extension>, seed: u64) -> Draw {
     let base = base();
-    let model = LocalForward::default();
+    // Each distinct run once: a diagnosis asks for many runs again (the fit's start point,
+    // the folds' refits from the full-data optimum); the ROM is deterministic, so the
+    // verdicts are those of the uncached model.
+    let model = CachedForward::new(LocalForward::default());
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let noise = noise(&mut rng);
     let mut conditions = realistic_conditions(LAB_IMPACTS, seed, &base);
@@ -116,7 +119,7 @@ fn run_draw(truth: Vec<Extension>, seed: u64) -> Draw {
     let started = std::time::Instant::now();
     let d = diagnose(&model, &base, &data, &options).expect("diagnosis runs");
     println!(
-        "seed {seed}: truth {truth:?}, V0 noise {:.1} %, {} impacts ({} near a threshold, {} outliers) -> {} | step 1 dBIC {:?} | {} runs, {:.1} s",
+        "seed {seed}: truth {truth:?}, V0 noise {:.1} %, {} impacts ({} near a threshold, {} outliers) -> {} | step 1 dBIC {:?} | {} runs asked ({} computed, synthesis included), {:.1} s",
         100.0 * noise.v0_rel,
         data.impacts.len(),
         d.conditions.iter().filter(|c| c.near_threshold()).count(),
@@ -127,6 +130,7 @@ fn run_draw(truth: Vec<Extension>, seed: u64) -> Draw {
             .map(|c| format!("{} {:.1}", c.name, c.delta_bic))
             .collect::<Vec<_>>(),
         d.forward_runs,
+        model.computed(),
         started.elapsed().as_secs_f64()
     );
     Draw { truth, d }
@@ -222,22 +226,31 @@ const PAIRS: [(&str, &str); 5] = [
     ("strain_stiffening", "interface_friction"),
 ];
 
-/// Two causes at mid-range (a two-parameter material effect and the speed bias that the
-/// condition errors must not swallow) and one null draw: every one must succeed. (About two
-/// minutes per draw on 2 shared cores; the pairs are in `hidden_effects_full` and, with the
-/// closed-form model, in the unit tests.)
-#[test]
-fn hidden_effects_subset() {
+/// The CI subset: two causes at mid-range (a two-parameter material effect, and the speed
+/// bias that the condition errors must not swallow) and one null draw, each its own test so
+/// that the draws share the cores; every one must succeed. (About a minute per draw on 2
+/// shared cores; the pairs are in `hidden_effects_full` and, with the closed-form model, in
+/// the unit tests.)
+fn subset_draw(run: impl FnOnce(&mut Tally)) {
     let mut tally = Tally::default();
-    single("fast_relaxation", 0.55, 0.45, 1000, &mut tally);
-    single("impact_speed_bias", 0.75, 0.5, 1004, &mut tally);
-    null(5000, &mut tally);
-    println!(
-        "subset: single {}/{}, null {}/{}",
-        tally.single.0, tally.single.1, tally.null.0, tally.null.1
-    );
+    run(&mut tally);
     assert_eq!(tally.single.0, tally.single.1, "a hidden cause was missed");
     assert_eq!(tally.null.0, tally.null.1, "a cause was named in data with no effect");
+}
+
+#[test]
+fn hidden_effects_subset_fast_relaxation() {
+    subset_draw(|t| single("fast_relaxation", 0.55, 0.45, 1000, t));
+}
+
+#[test]
+fn hidden_effects_subset_impact_speed_bias() {
+    subset_draw(|t| single("impact_speed_bias", 0.75, 0.5, 1004, t));
+}
+
+#[test]
+fn hidden_effects_subset_null() {
+    subset_draw(|t| null(5000, t));
 }
 
 /// 6 draws per cause spread over its range (30), 6 null draws, 10 pairs: the right cause in

@@ -12,6 +12,9 @@ const KINETIC: RGBColor = RGBColor(44, 160, 44);
 const STRAIN: RGBColor = RGBColor(148, 103, 189);
 const CONTACT: RGBColor = RGBColor(200, 220, 240);
 
+/// A panel: caption, y-axis label, and its curves (legend name, colour, values).
+type Panel<'a> = (&'a str, &'a str, Vec<(&'a str, RGBColor, &'a Vec<f64>)>);
+
 /// The spans of time (ms) the sphere touches the water.
 fn contact_spans(series: &TimeSeries) -> Vec<(f64, f64)> {
     let mut spans = Vec::new();
@@ -69,7 +72,7 @@ pub fn write_trajectory_svg(series: &TimeSeries, title: &str, path: &Path) -> Re
         .collect();
     let kinetic: Vec<f64> = series.kinetic.iter().map(|k| k / e0).collect();
     let strain: Vec<f64> = series.strain.iter().map(|s| s / e0).collect();
-    let curves: [(&str, &str, Vec<(&str, RGBColor, &Vec<f64>)>); 3] = [
+    let curves: [Panel<'_>; 3] = [
         (
             "(a) centre height",
             "height above the surface (mm)",
