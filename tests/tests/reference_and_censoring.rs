@@ -308,7 +308,13 @@ fn sweep_command_prints_the_reference_agreement() {
         .unwrap();
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{out}\n{}", String::from_utf8_lossy(&o.stderr));
-    let rows: Vec<&str> = out.lines().filter(|l| l.contains(" completed ")).collect();
+    // The table's rows: a case id, then the case's columns.
+    let rows: Vec<&str> = out
+        .lines()
+        .filter(|l| {
+            l.split_whitespace().next().is_some_and(|id| id.parse::<u64>().is_ok()) && l.contains(" completed ")
+        })
+        .collect();
     assert_eq!(rows.len(), 9, "{out}");
     let agree = rows.iter().filter(|l| l.contains(" agrees ")).count();
     let differ = rows.iter().filter(|l| l.contains(" DIFFERS ")).count();
