@@ -308,11 +308,12 @@ fn sweep_command_prints_the_reference_agreement() {
         .unwrap();
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{out}\n{}", String::from_utf8_lossy(&o.stderr));
-    // The table's rows: a case id, then the case's columns.
+    // The table's rows: case id, V0, beta, G, state, ...
     let rows: Vec<&str> = out
         .lines()
         .filter(|l| {
-            l.split_whitespace().next().is_some_and(|id| id.parse::<u64>().is_ok()) && l.contains(" completed ")
+            let cols: Vec<&str> = l.split_whitespace().collect();
+            cols.len() > 5 && cols[0].parse::<u64>().is_ok() && cols[4] == "completed"
         })
         .collect();
     assert_eq!(rows.len(), 9, "{out}");
