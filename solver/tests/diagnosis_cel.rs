@@ -16,7 +16,8 @@
 //!
 //! 8 impacts with camera-like noise (3 % on speeds and times with a 0.1 ms floor, 1 deg on
 //! angles, 3 % on the aspect ratio), two candidates (`impact_speed_bias`, and
-//! `strain_stiffening` as the competitor), 4 folds, a reduced fitting effort (a 7-point grid,
+//! `strain_stiffening` as the competitor), 2 folds (half the refits of 4; the held-out
+//! comparison still runs on every impact), a reduced fitting effort (a 7-point grid,
 //! patience 2; refits patience 1), the CEL's larger finite-difference step
 //! ([`CEL_FD_STEP`]: with the ROM's 0.02 the Jacobian of a coarse CEL run is numerical noise
 //! and the fit stalls at the grid point next to the baseline, measured: a hidden scale 0.957
@@ -92,7 +93,7 @@ fn conditions(seed: u64) -> Vec<(f64, f64, f64)> {
 fn options() -> DiagnoseOptions {
     let mut o = DiagnoseOptions::for_model(ModelKind::Cel);
     o.candidates = vec!["impact_speed_bias".into(), "strain_stiffening".into()];
-    o.folds = 4;
+    o.folds = 2;
     o.effort = FitEffort {
         grid_per_parameter: 4,
         starts: 1,

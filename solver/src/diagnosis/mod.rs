@@ -31,8 +31,8 @@
 //! once (about a third of a diagnosis's requests are repeats). With the CEL model,
 //! [`DiagnoseOptions::for_model`] uses the larger finite-difference step [`CEL_FD_STEP`] (a
 //! coarse CEL run is not smooth in its parameters on the ROM's scale); the coarse-CEL test
-//! (`solver/tests/diagnosis_cel.rs`) also reduces [`DiagnoseOptions::effort`] and
-//! [`DiagnoseOptions::refit_effort`] to fit in about 5 minutes on 2 cores.
+//! (`solver/tests/diagnosis_cel.rs`) also reduces [`DiagnoseOptions::effort`],
+//! [`DiagnoseOptions::refit_effort`] and the folds to fit in about 4 minutes on 2 cores.
 mod conditions;
 mod fit;
 mod forward;
