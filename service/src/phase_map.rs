@@ -486,7 +486,11 @@ pub fn to_svg(map: &PhaseMap) -> String {
                 );
             }
             let note = (map.metric == Metric::Outcome).then(|| reference_note(cell)).flatten();
-            let text_y = if note.is_some() { y + ch / 2.0 - 2.0 } else { y + ch / 2.0 + 4.0 };
+            let text_y = if note.is_some() {
+                y + ch / 2.0 - 2.0
+            } else {
+                y + ch / 2.0 + 4.0
+            };
             let _ = write!(
                 s,
                 r#"<text x="{}" y="{text_y}" text-anchor="middle" fill="{ink}">{}</text>"#,
@@ -727,7 +731,10 @@ mod tests {
         assert!(svg.contains("&gt;= 99.950"), "{svg}");
         assert!(to_text(&t).contains(">=99.950"), "{}", to_text(&t));
         let csv = to_csv(&t);
-        assert!(csv.lines().nth(2).unwrap().contains(",0.09995,true,sink,false"), "{csv}");
+        assert!(
+            csv.lines().nth(2).unwrap().contains(",0.09995,true,sink,false"),
+            "{csv}"
+        );
         // Only the exact values span the colour scale.
         assert_eq!(numeric_range(&t), Some((0.005, 0.005)));
 

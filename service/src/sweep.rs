@@ -699,12 +699,10 @@ pub fn parse_spec(value: &Value) -> Result<SweepSpec, FieldError> {
 fn outcome_value(v: &Value, field: &str) -> Result<Outcome, FieldError> {
     let expected = "expected one of: skip, transitional, sink";
     match v {
-        Value::String(s) => Outcome::parse(s)
-            .ok_or_else(|| FieldError::new(field, format!("{s:?} is not an outcome; {expected}"))),
-        other => Err(FieldError::new(
-            field,
-            format!("{expected}; got {}", json_kind(other)),
-        )),
+        Value::String(s) => {
+            Outcome::parse(s).ok_or_else(|| FieldError::new(field, format!("{s:?} is not an outcome; {expected}")))
+        }
+        other => Err(FieldError::new(field, format!("{expected}; got {}", json_kind(other)))),
     }
 }
 
@@ -719,7 +717,9 @@ fn source_value(v: &Value, field: &str) -> Result<String, FieldError> {
     if s.is_empty() || s.chars().count() > MAX_SOURCE || !s.chars().all(printable_name_char) {
         return Err(FieldError::new(
             field,
-            format!("must be 1 to {MAX_SOURCE} printable characters (no control or bidirectional formatting characters)"),
+            format!(
+                "must be 1 to {MAX_SOURCE} printable characters (no control or bidirectional formatting characters)"
+            ),
         ));
     }
     Ok(s.to_owned())
@@ -949,11 +949,8 @@ mod sweep_files {
                 .all(|c| c.case.shear_modulus == Some(89_170.0) && c.case.model() == "rom")
         );
         // The reference outcomes are the paper's, as data/measured/seed-table7.csv records them.
-        let measured = std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../data/measured/seed-table7.csv"
-        ))
-        .unwrap();
+        let measured =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../data/measured/seed-table7.csv")).unwrap();
         let paper: Vec<(f64, f64, Outcome)> = measured
             .lines()
             .filter(|l| !l.starts_with('#') && !l.starts_with("v0"))
@@ -968,7 +965,10 @@ mod sweep_files {
             .collect();
         assert_eq!(paper.len(), 9);
         for c in &t7.cases {
-            let r = c.reference.as_ref().expect("every Table 7 case carries the paper's outcome");
+            let r = c
+                .reference
+                .as_ref()
+                .expect("every Table 7 case carries the paper's outcome");
             let want = paper
                 .iter()
                 .find(|p| p.0 == c.case.beta && p.1 == c.case.v0)

@@ -30,7 +30,10 @@ fn arrays(attrs: &[Attribute]) -> HashMap<String, (usize, Vec<f64>)> {
         .filter_map(|a| match a {
             Attribute::DataArray(d) => Some((
                 d.name.clone(),
-                (d.elem.num_comp() as usize, d.data.clone().cast_into::<f64>().expect("float data")),
+                (
+                    d.elem.num_comp() as usize,
+                    d.data.clone().cast_into::<f64>().expect("float data"),
+                ),
             )),
             Attribute::Field { .. } => None,
         })
@@ -129,7 +132,11 @@ fn sphere_vtu_files_and_collection_read_back() {
             let (c, v) = &snap.point[name];
             assert_eq!((*c, v.len()), (comps, comps * nn), "{name}");
         }
-        for (name, comps) in [("cauchy_stress", 9), ("von_mises_stress", 1), ("strain_energy_density", 1)] {
+        for (name, comps) in [
+            ("cauchy_stress", 9),
+            ("von_mises_stress", 1),
+            ("strain_energy_density", 1),
+        ] {
             let (c, v) = &snap.cell[name];
             assert_eq!((*c, v.len()), (comps, comps * ne), "{name}");
         }
@@ -137,7 +144,12 @@ fn sphere_vtu_files_and_collection_read_back() {
         let u = &snap.point["displacement"].1;
         for k in 0..3 * nn {
             let moved = snap.points[k] - snaps[0].points[k];
-            assert!((u[k] - moved).abs() <= 1e-9 + 1e-6 * moved.abs(), "node {} axis {}", k / 3, k % 3);
+            assert!(
+                (u[k] - moved).abs() <= 1e-9 + 1e-6 * moved.abs(),
+                "node {} axis {}",
+                k / 3,
+                k % 3
+            );
         }
         // von Mises of the symmetric Cauchy tensor.
         let (sigma, vm) = (&snap.cell["cauchy_stress"].1, &snap.cell["von_mises_stress"].1);
@@ -160,7 +172,13 @@ fn sphere_vtu_files_and_collection_read_back() {
 
     // Strain energy: the density over the reference volumes is the run's (half model) energy.
     let reference: Vec<[f64; 3]> = (0..nn)
-        .map(|a| [snaps[0].points[3 * a], snaps[0].points[3 * a + 1], snaps[0].points[3 * a + 2]])
+        .map(|a| {
+            [
+                snaps[0].points[3 * a],
+                snaps[0].points[3 * a + 1],
+                snaps[0].points[3 * a + 2],
+            ]
+        })
         .collect();
     for (snap, (t, _)) in snaps.iter().zip(&sets).skip(1) {
         let w = &snap.cell["strain_energy_density"].1;
@@ -170,7 +188,11 @@ fn sphere_vtu_files_and_collection_read_back() {
                 w[e] * hex_volume(&nodes)
             })
             .sum();
-        let i = series.time.iter().position(|&s| s >= *t - 1e-12).unwrap_or(series.len() - 1);
+        let i = series
+            .time
+            .iter()
+            .position(|&s| s >= *t - 1e-12)
+            .unwrap_or(series.len() - 1);
         let run = 0.5 * series.strain[i];
         assert!(run > 0.0);
         assert!(

@@ -32,8 +32,14 @@ fn commands_after(heading: &str) -> Vec<String> {
         .collect()
 }
 
-/// Runs `line` (a README command) with the built binary in a scratch directory.
+/// Runs `line` (a README command) with the built binary in a scratch directory, on one
+/// thread (the tour's commands run side by side).
 fn run(line: &str) {
+    run_with(line, Some(1));
+}
+
+/// [`run`] with `threads` worker threads (`None`: the machine's cores).
+fn run_with(line: &str, threads: Option<usize>) {
     let dir = tempfile::tempdir().unwrap();
     let root = repo();
     let args: Vec<String> = line
@@ -47,12 +53,12 @@ fn run(line: &str) {
             }
         })
         .collect();
-    let out = Command::new(ricochet_bin())
-        .args(&args)
-        .current_dir(dir.path())
-        .env("RAYON_NUM_THREADS", "1")
-        .output()
-        .unwrap();
+    let mut cmd = Command::new(ricochet_bin());
+    cmd.args(&args).current_dir(dir.path());
+    if let Some(n) = threads {
+        cmd.env("RAYON_NUM_THREADS", n.to_string());
+    }
+    let out = cmd.output().unwrap();
     assert!(
         out.status.success(),
         "`{line}` failed: {}\n{}",
@@ -72,24 +78,26 @@ fn is_cel_run(line: &str) -> bool {
     line.starts_with("ricochet run") && !line.contains("--model rom")
 }
 
-/// The tour's commands are independent (each in its own scratch directory), so they run two
-/// at a time, one per core; every one must pass.
+/// The tour's diagnosis, by far its longest command (tens of seconds; the rest take a few
+/// seconds together).
+fn is_diagnosis(line: &str) -> bool {
+    line.starts_with("ricochet diagnose ")
+}
+
+/// The tour's commands are independent (each in its own scratch directory), so they run side
+/// by side: the diagnosis on every core, the others one at a time on one thread beside it;
+/// every one must pass.
 #[test]
 fn the_readme_tour_runs_as_written() {
     let lines = commands_after("## A short tour");
     assert!(lines.len() >= 8, "the tour has {} commands", lines.len());
     let todo: Vec<&String> = lines.iter().filter(|l| !is_long_lived(l) && !is_cel_run(l)).collect();
-    let next = std::sync::atomic::AtomicUsize::new(0);
+    let (long, short): (Vec<&String>, Vec<&String>) = todo.iter().partition(|l| is_diagnosis(l));
     std::thread::scope(|scope| {
-        let workers: Vec<_> = (0..2)
-            .map(|_| {
-                scope.spawn(|| {
-                    while let Some(line) = todo.get(next.fetch_add(1, std::sync::atomic::Ordering::Relaxed)) {
-                        run(line);
-                    }
-                })
-            })
-            .collect();
+        let workers = vec![
+            scope.spawn(|| long.iter().for_each(|l| run_with(l, None))),
+            scope.spawn(|| short.iter().for_each(|l| run(l))),
+        ];
         for w in workers {
             if let Err(panic) = w.join() {
                 std::panic::resume_unwind(panic);

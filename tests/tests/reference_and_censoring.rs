@@ -84,7 +84,10 @@ async fn reference_outcomes_show_per_case_agreement_and_the_count() {
     assert_eq!(status, 422, "{body}");
     assert_eq!(body["error"]["field"], "cases[1].reference_outcome", "{body}");
     assert!(
-        body["error"]["message"].as_str().unwrap().contains("skip, transitional, sink"),
+        body["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("skip, transitional, sink"),
         "{body}"
     );
     let mut unsourced = reference_sweep();
@@ -151,7 +154,10 @@ async fn reference_outcomes_show_per_case_agreement_and_the_count() {
     let map_csv = text(&c, &format!("{base}/api/sweeps/{id}/phase-map?format=csv")).await;
     let map_rows = csv_rows(&map_csv);
     assert_eq!(
-        map_rows.iter().map(|r| r["agrees_with_reference"].as_str()).collect::<Vec<_>>(),
+        map_rows
+            .iter()
+            .map(|r| r["agrees_with_reference"].as_str())
+            .collect::<Vec<_>>(),
         vec!["false", "", "true"],
         "{map_csv}"
     );
@@ -219,12 +225,12 @@ async fn a_run_ending_in_contact_reports_a_censored_collision_time() {
             assert!(t_c > 0.004, "{m}");
         }
         let csv = text(&c, &format!("{base}/api/sweeps/{id}/cases?format=csv")).await;
-        assert_eq!(csv_rows(&csv)[0]["collision_time_censored"], censored.to_string(), "{csv}");
-        let map = get_json(
-            &c,
-            &format!("{base}/api/sweeps/{id}/phase-map?metric=collision_time"),
-        )
-        .await;
+        assert_eq!(
+            csv_rows(&csv)[0]["collision_time_censored"],
+            censored.to_string(),
+            "{csv}"
+        );
+        let map = get_json(&c, &format!("{base}/api/sweeps/{id}/phase-map?metric=collision_time")).await;
         assert_eq!(map["cells"][0][0]["censored"], censored, "{map}");
         let map_csv = text(
             &c,

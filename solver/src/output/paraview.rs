@@ -88,7 +88,12 @@ pub fn sphere_vtu(body: &Body, time: f64) -> String {
     );
     let _ = writeln!(s, "    <Piece NumberOfPoints=\"{nn}\" NumberOfCells=\"{ne}\">");
     s.push_str("      <Points>\n");
-    data_array(&mut s, "Points", 3, (0..nn).flat_map(|a| [pos.x[a], pos.y[a], pos.z[a]]));
+    data_array(
+        &mut s,
+        "Points",
+        3,
+        (0..nn).flat_map(|a| [pos.x[a], pos.y[a], pos.z[a]]),
+    );
     s.push_str("      </Points>\n");
     s.push_str("      <Cells>\n");
     s.push_str("        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
@@ -119,7 +124,12 @@ pub fn sphere_vtu(body: &Body, time: f64) -> String {
         3,
         (0..nn).flat_map(|a| [pos.x[a] - mesh.x[a], pos.y[a] - mesh.y[a], pos.z[a] - mesh.z[a]]),
     );
-    data_array(&mut s, "velocity", 3, (0..nn).flat_map(|a| [vel.x[a], vel.y[a], vel.z[a]]));
+    data_array(
+        &mut s,
+        "velocity",
+        3,
+        (0..nn).flat_map(|a| [vel.x[a], vel.y[a], vel.z[a]]),
+    );
     s.push_str("      </PointData>\n");
     let fields = element_fields(body);
     s.push_str("      <CellData Tensors=\"cauchy_stress\" Scalars=\"von_mises_stress\">\n");
@@ -159,11 +169,11 @@ impl Collection {
             "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
         );
         for (t, file) in &entries {
-            let file = file
-                .replace('&', "&amp;")
-                .replace('"', "&quot;")
-                .replace('<', "&lt;");
-            let _ = writeln!(s, "    <DataSet timestep=\"{t:e}\" group=\"\" part=\"0\" file=\"{file}\"/>");
+            let file = file.replace('&', "&amp;").replace('"', "&quot;").replace('<', "&lt;");
+            let _ = writeln!(
+                s,
+                "    <DataSet timestep=\"{t:e}\" group=\"\" part=\"0\" file=\"{file}\"/>"
+            );
         }
         s.push_str("  </Collection>\n</VTKFile>\n");
         s

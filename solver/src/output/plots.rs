@@ -91,7 +91,11 @@ pub fn write_trajectory_svg(series: &TimeSeries, title: &str, path: &Path) -> Re
     ];
     for (area, (caption, y_desc, lines)) in panels.iter().zip(curves) {
         let (lo, hi) = range(lines.iter().flat_map(|l| l.2.iter().copied()), 0.08);
-        let (lo, hi) = if y_desc.starts_with("energy") { (lo.min(0.0), hi) } else { (lo, hi) };
+        let (lo, hi) = if y_desc.starts_with("energy") {
+            (lo.min(0.0), hi)
+        } else {
+            (lo, hi)
+        };
         let mut chart = ChartBuilder::on(area)
             .caption(caption, ("sans-serif", 16))
             .margin(10)
