@@ -70,9 +70,10 @@ fn coarse_impact_runs_end_to_end_with_json_and_outputs() {
         "{names:?}"
     );
     assert!(
-        names.iter().any(|n| n.starts_with("sphere_") && n.ends_with(".vtk")),
+        names.iter().any(|n| n.starts_with("sphere_") && n.ends_with(".vtu")),
         "{names:?}"
     );
+    assert!(names.iter().any(|n| n == "sphere.pvd"), "{names:?}");
     let series = std::fs::read_to_string(out.join("series.csv")).unwrap();
     assert!(series.lines().count() > 20, "{} rows", series.lines().count());
     let png = std::fs::read(out.join(names.iter().find(|n| n.ends_with(".png")).unwrap())).unwrap();
