@@ -16,7 +16,8 @@
 //!
 //! 8 impacts with camera-like noise (3 % on speeds and times with a 0.1 ms floor, 1 deg on
 //! angles, 3 % on the aspect ratio), two candidates (`impact_speed_bias`, and
-//! `strain_stiffening` as the competitor), 4 folds, a reduced fitting effort (a 7-point grid,
+//! `strain_stiffening` as the competitor), 2 folds (half the refits of 4; the held-out
+//! comparison still runs on every impact), a reduced fitting effort (a 7-point grid,
 //! patience 2; refits patience 1), the CEL's larger finite-difference step
 //! ([`CEL_FD_STEP`]: with the ROM's 0.02 the Jacobian of a coarse CEL run is numerical noise
 //! and the fit stalls at the grid point next to the baseline, measured: a hidden scale 0.957
@@ -31,7 +32,14 @@
 //! errors, whichever is larger, as in `diagnosis_rom.rs`; the standard error itself must be
 //! below 0.02 (so the 3-sigma branch cannot excuse a fit that pins down nothing).
 //!
+//! Both draws share the recorded conditions (drawn with seed 4242) and one cached forward
+//! model, and run one after the other: the null draw's synthesis is the baseline at those
+//! conditions, and the baseline and every grid point of the two candidates are the same runs
+//! in both diagnoses, so the second finds them computed. Each batch still uses every core.
+//!
 //! Run: `cargo test -p ricochet-solver --release --test diagnosis_cel -- --nocapture`.
+use std::sync::{LazyLock, Mutex};
+
 use rand::{Rng, SeedableRng};
 use ricochet_solver::diagnosis::{
     CEL_FD_STEP, CachedForward, DiagnoseOptions, Diagnosis, ErrorModel, FitEffort, LocalForward, NoiseModel, diagnose,
@@ -41,6 +49,16 @@ use ricochet_solver::material::elastomer::SEED_NEO_HOOKEAN_MU;
 use ricochet_solver::scenario::{Extension, ModelKind, Scenario};
 
 const IMPACTS: usize = 8;
+
+/// The seed of the recorded conditions, the same for every draw.
+const CONDITIONS_SEED: u64 = 4242;
+
+/// The forward model of every draw, with its cache.
+static MODEL: LazyLock<CachedForward<LocalForward>> = LazyLock::new(|| CachedForward::new(LocalForward::default()));
+
+/// Held by a draw while it runs, so that the draws run in turn and the later one reuses the
+/// earlier one's runs.
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
 /// The coarse CEL scenario (see the module docs).
 fn base() -> Scenario {
@@ -75,7 +93,7 @@ fn conditions(seed: u64) -> Vec<(f64, f64, f64)> {
 fn options() -> DiagnoseOptions {
     let mut o = DiagnoseOptions::for_model(ModelKind::Cel);
     o.candidates = vec!["impact_speed_bias".into(), "strain_stiffening".into()];
-    o.folds = 4;
+    o.folds = 2;
     o.effort = FitEffort {
         grid_per_parameter: 4,
         starts: 1,
@@ -97,26 +115,29 @@ fn options() -> DiagnoseOptions {
     o
 }
 
-/// Synthesizes the data with `truth` hidden, diagnoses it with the baseline CEL, prints the
-/// figures.
+/// Synthesizes the data with `truth` hidden (noise drawn with `seed`) at the shared
+/// conditions, diagnoses it with the baseline CEL, prints the figures.
 fn run_case(label: &str, truth: Option<Extension>, seed: u64) -> Diagnosis {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let started = std::time::Instant::now();
     let base = base();
-    let model = CachedForward::new(LocalForward::default());
+    let model = &*MODEL;
+    let (requested, computed) = (model.requested(), model.computed());
     let data = synthesize(
-        &model,
+        model,
         &base,
-        &conditions(seed),
+        &conditions(CONDITIONS_SEED),
         truth.as_slice(),
         NoiseModel::default(),
         seed ^ 0x5eed,
     );
     assert_eq!(data.impacts.len(), IMPACTS, "a synthetic CEL impact failed");
     let synth_time = started.elapsed().as_secs_f64();
-    let d = diagnose(&model, &base, &data, &options()).expect("diagnosis runs");
+    let d = diagnose(model, &base, &data, &options()).expect("diagnosis runs");
     println!(
         "{label} (seed {seed}): truth {truth:?} -> {}\n  dBIC {:?}\n  held-out RMS {:.2} -> {:.2} sigma; \
-         {} forward runs asked, {} computed (synthesis included); synthesis {synth_time:.1} s, total {:.1} s",
+         {} forward runs asked, {} computed (synthesis included; the rest were in the cache); \
+         synthesis {synth_time:.1} s, total {:.1} s",
         d.verdict,
         d.candidates
             .iter()
@@ -133,8 +154,8 @@ fn run_case(label: &str, truth: Option<Extension>, seed: u64) -> Diagnosis {
             .collect::<Vec<_>>(),
         d.gain.before,
         d.gain.after,
-        model.requested(),
-        model.computed(),
+        model.requested() - requested,
+        model.computed() - computed,
         started.elapsed().as_secs_f64()
     );
     d

@@ -40,6 +40,7 @@ use crate::sweep;
         crate::store::AttemptRow,
         crate::store::StateCounts,
         crate::store::SweepSummary,
+        crate::store::ReferenceAgreement,
         crate::store::SweepCreated,
         crate::store::CancelSummary,
         crate::model::Metrics,

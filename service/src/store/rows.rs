@@ -9,7 +9,8 @@ use sqlx::postgres::PgRow;
 use sqlx::sqlite::SqliteRow;
 
 use super::{
-    AttemptRow, CaseDetail, CaseRow, RunningCase, StateCounts, StoreError, SweepSummary, WorkerInfo, WorkerRow,
+    AttemptRow, CaseDetail, CaseRow, ReferenceAgreement, RunningCase, StateCounts, StoreError, SweepSummary, WorkerInfo,
+    WorkerRow,
 };
 use crate::lease::CaseState;
 use crate::model::{Metrics, Outcome};
@@ -91,11 +92,20 @@ pub(crate) fn case_row(row: &impl QueueRow) -> Result<CaseRow, StoreError> {
             outcome: Outcome::parse(&o).ok_or_else(|| StoreError::Corrupt(format!("outcome {o:?}")))?,
             energy_ratio: row.opt_real("energy_ratio"),
             collision_time: row.opt_real("collision_time"),
+            collision_time_censored: row.flag("collision_time_censored"),
             deformation_time: row.opt_real("deformation_time"),
             exit_speed: row.opt_real("exit_speed"),
             exit_angle: row.opt_real("exit_angle"),
             max_aspect_ratio: row.opt_real("max_aspect_ratio"),
         }),
+    };
+    let reference_outcome = match row.opt_text("reference_outcome") {
+        None => None,
+        Some(o) => Some(Outcome::parse(&o).ok_or_else(|| StoreError::Corrupt(format!("reference outcome {o:?}")))?),
+    };
+    let agrees_with_reference = match (&metrics, reference_outcome) {
+        (Some(m), Some(r)) => Some(m.outcome == r),
+        _ => None,
     };
     Ok(CaseRow {
         id: row.int("id"),
@@ -118,11 +128,15 @@ pub(crate) fn case_row(row: &impl QueueRow) -> Result<CaseRow, StoreError> {
         metrics,
         wall_time: row.opt_real("wall_time"),
         solver_version: row.opt_text("solver_version"),
+        reference_outcome,
+        reference_source: row.opt_text("reference_source"),
+        agrees_with_reference,
     })
 }
 
 /// A sweep summary (the columns of `SWEEP_SUMMARY`: the sweep's own and the `n_<state>`,
-/// `n_reused`, time and compute aggregates).
+/// `n_reused`, time and compute aggregates, and the reference counts `n_reference`,
+/// `n_compared`, `n_agree`).
 pub(crate) fn sweep_summary(row: &impl QueueRow) -> SweepSummary {
     SweepSummary {
         id: row.int("id"),
@@ -144,6 +158,11 @@ pub(crate) fn sweep_summary(row: &impl QueueRow) -> SweepSummary {
         finished_at: row.opt_int("finished_at"),
         compute_time: row.real("compute_time"),
         mean_case_time: row.opt_real("mean_case_time"),
+        reference_agreement: ReferenceAgreement {
+            with_reference: u64_of(row.int("n_reference")),
+            compared: u64_of(row.int("n_compared")),
+            agree: u64_of(row.int("n_agree")),
+        },
     }
 }
 

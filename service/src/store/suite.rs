@@ -382,24 +382,27 @@ pub const SERIES_PIECES_MIGRATION: usize = 4;
 pub const INLINE_SERIES_ROWS: [&str; 3] = [
     "INSERT INTO sweeps (id, name, spec, max_attempts, created_at) VALUES (1, 'old', '{}', 3, 0)",
     "INSERT INTO results (id, input_hash, solver_version, outcome, wall_time, created_at, time_series)
-       VALUES (1, 'h', 'v', 'skip', 0.5, 0, '{\"t\":[0.0,0.001],\"energy_ratio\":[1.0,0.5]}')",
+       VALUES (1, 'h', 'v', 'skip', 0.5, 0, '{\"t\":[0.0,0.001],\"series\":{\"contact\":[0,1]}}')",
     "INSERT INTO cases (id, sweep_id, ordinal, state, priority, input, input_hash, v0, beta, rigid, max_attempts,
        available_at, result_id, finished_at)
        VALUES (1, 1, 0, 'completed', 0, '{}', 'h', 10.0, 20.0, FALSE, 3, 0, 1, 1)",
 ];
 
 /// The series of [`INLINE_SERIES_ROWS`].
-pub const INLINE_SERIES: &str = r#"{"t":[0.0,0.001],"energy_ratio":[1.0,0.5]}"#;
+pub const INLINE_SERIES: &str = r#"{"t":[0.0,0.001],"series":{"contact":[0,1]}}"#;
 
 /// After the migrations ran over [`INLINE_SERIES_ROWS`], case 1's series is one stored
-/// piece, read back as it was.
+/// piece, read back as it was, and its collision time is marked censored (the series ends
+/// in contact).
 pub async fn inline_series_moved_to_pieces<S: Store>(s: &S) {
     let (head, result_id) = s.case_head(1).await.unwrap();
     assert_eq!(head.row.state, CaseState::Completed);
     assert_eq!(result_id, Some(1));
     assert_eq!(s.series_chunks(1, 0, 10).await.unwrap(), vec![INLINE_SERIES.to_owned()]);
     let expected: serde_json::Value = serde_json::from_str(INLINE_SERIES).unwrap();
-    assert_eq!(s.case(1).await.unwrap().time_series, Some(expected));
+    let detail = s.case(1).await.unwrap();
+    assert_eq!(detail.time_series, Some(expected));
+    assert!(detail.row.metrics.unwrap().collision_time_censored);
 }
 
 /// Summaries count by state and the lookups of missing ids are `NotFound`.
