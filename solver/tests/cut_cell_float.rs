@@ -3,12 +3,20 @@
 //! (data/reference/README.md, "Floating sphere"). The set-up is
 //! [`ricochet_solver::validation::float`] (lowered at 0.1 m/s to 0.2 R above its Archimedes
 //! position, released at rest, the centre height above the far-field level averaged over the
-//! last full oscillation), as for the penalty coupling in `cel_float.rs`.
+//! last full oscillation, or the last 0.2 s once the heave has died out), as for the penalty
+//! coupling in `cel_float.rs`. The cut cells leave the heave ringing (wave radiation and the
+//! water's viscosity are all that damp it, and the time average of a large heave is not the
+//! equilibrium: the waterplane narrows with depth), so a dashpot of [`HEAVE_DAMPING`] on the
+//! sphere's velocity, which holds no force at rest, damps it.
 //!
 //! Resolution (CI): R = 25.4 mm, cells and elements of R/4 (6.35 mm); R/6 is the ignored
 //! finer check, which must not be worse than R/4 by more than 1 % of R.
 use ricochet_solver::scenario::CouplingKind;
 use ricochet_solver::validation::float::{FloatSetup, Floating, Stencil, float};
+
+/// Relaxation time of the heave's dashpot (s): about a third of the heave's period at
+/// s = 0.9 (0.45 s), so the heave is damped out well before the end.
+const HEAVE_DAMPING: f64 = 0.1;
 
 /// Floats s = 0.5 and 0.9 at `cells_per_radius`, printing each and returning the errors over R.
 fn floats(cells_per_radius: f64) -> Vec<(f64, Floating)> {
@@ -22,6 +30,7 @@ fn floats(cells_per_radius: f64) -> Vec<(f64, Floating)> {
                     kind: CouplingKind::CutCell,
                     ..Stencil::default()
                 },
+                heave_damping: Some(HEAVE_DAMPING),
                 ..FloatSetup::default()
             };
             let f = float(&setup).unwrap();
@@ -54,7 +63,7 @@ fn check(runs: &[(f64, Floating)]) {
 }
 
 #[test]
-#[ignore = "target not met yet: at R/4 s = 0.9 sits 10.8 % of R and s = 0.5 70 % of R too deep (docs/model/cut-cell.md)"]
+#[ignore = "target not met yet: at R/4 s = 0.5 sits 2.8 % of R too high, s = 0.9 6.5 % of R too deep (docs/model/cut-cell.md)"]
 fn cut_cell_floats_settle_at_the_archimedes_draft() {
     check(&floats(4.0));
 }

@@ -32,7 +32,7 @@ const ADDED_MASS_TOLERANCE: f64 = 0.1;
 /// Smallest step over the step at rest while the sphere sweeps; measured 0.969 (the water's
 /// own speed, up to 0.9 m/s on faces the sphere nearly closes, enters the stable step).
 const STEP_FLOOR: f64 = 0.95;
-/// Energy books' drift over the work on the water; measured 4.9e-2.
+/// Energy books' drift over the work on the water; measured 6.5e-2.
 const ENERGY_DRIFT_TOLERANCE: f64 = 0.08;
 
 /// A tank scenario with cut cells, lowered sound speed `c`, gravity `g`.

@@ -117,6 +117,13 @@ struct FloatArgs {
     /// Simulated time (s).
     #[arg(long, default_value_t = 1.2)]
     duration: f64,
+    /// Relaxation time of a dashpot on the heave after the release (s): damps the heave
+    /// without a force at rest [default: none].
+    #[arg(long, value_name = "SECONDS")]
+    heave_damping: Option<f64>,
+    /// Print a line every 50 steps after the release.
+    #[arg(long)]
+    trace: bool,
 }
 
 #[derive(Debug, Args)]
@@ -239,8 +246,20 @@ fn float_probe(a: FloatArgs) -> anyhow::Result<()> {
             cells_per_radius: a.cells_per_radius,
             stencil: a.stencil.stencil(),
             duration: a.duration,
+            heave_damping: a.heave_damping,
         };
-        let f = float::float(&setup).with_context(|| format!("specific gravity {sg}"))?;
+        let f = float::float_traced(&setup, |t| {
+            if a.trace {
+                println!(
+                    "  t {:.4} s  centre {:+.2} mm  v {:+.4} m/s  force / weight {:.4}",
+                    t.time,
+                    t.centre * 1e3,
+                    t.velocity,
+                    t.force / t.weight
+                );
+            }
+        })
+        .with_context(|| format!("specific gravity {sg}"))?;
         println!(
             "{sg:>4.2}  {:>11.2}  {:>14.2}  {:>9.3}  {:>10.2}  {:>6.3}-{:<6.3}{}  {:>9.2e}",
             f.centre * 1e3,

@@ -9,8 +9,8 @@ use sqlx::postgres::PgRow;
 use sqlx::sqlite::SqliteRow;
 
 use super::{
-    AttemptRow, CaseDetail, CaseRow, ReferenceAgreement, RunningCase, StateCounts, StoreError, SweepSummary, WorkerInfo,
-    WorkerRow,
+    AttemptRow, CaseDetail, CaseRow, ReferenceAgreement, RunningCase, StateCounts, StoreError, SweepSummary,
+    WorkerInfo, WorkerRow,
 };
 use crate::lease::CaseState;
 use crate::model::{Metrics, Outcome};

@@ -54,7 +54,9 @@
 //! neighbour). Merged cells share one state: the group's mass and water volume over the
 //! group's open volume, and the mass is redistributed in proportion to the open volumes
 //! (conservative mixing). So no cell's pressure answers to a sliver of volume, and the
-//! global stable step stays that of the plain water.
+//! global stable step stays that of the plain water. A cell or group whose open fraction is
+//! still below [`SLIVER_OPEN_FRACTION`] (a sliver with no neighbour to merge with, or with
+//! too little water to merge) keeps its trace of water but holds no pressure.
 //!
 //! The bulk-viscous pressure of a cut cell uses the strain rate of its open volume (of its
 //! group), `(sum D / h + sum (theta_n - theta_o) / dt) / sum theta_n`, the body's motion
@@ -72,6 +74,10 @@ pub const UNMERGE_OPEN_FRACTION: f64 = 0.6;
 pub const DRY_MASS_FRACTION: f64 = 1e-12;
 /// Share of its open volume a small cell's water must fill for the cell to merge (-).
 pub const MERGE_WATER_SHARE: f64 = 0.5;
+/// Open fraction of a cell or group below which it holds no pressure (-): a sliver whose
+/// open volume the body has all but closed, left alone (no neighbour to merge with, or too
+/// little water to merge), would answer to round-off in its water volume with any pressure.
+pub const SLIVER_OPEN_FRACTION: f64 = 1e-3;
 
 /// Open fractions of the cells and faces of a box of cells (module docs). Outside the box
 /// everything is open (`theta = a = 1`).
@@ -426,7 +432,12 @@ pub fn finish_cells(
         // A cell with (almost) no water holds no pressure: then every face the momentum pass
         // leaves dry (`M_L + M_R <= 2 m_tiny`) has no pressure difference either, and the
         // water's and the body's impulses stay opposite (item 1).
-        let (a, rho, p, st) = if mass > 2.0 * DRY_MASS_FRACTION * eos.rho0 * volume {
+        let (a, rho, p, st) = if open_g < SLIVER_OPEN_FRACTION {
+            // A sliver (module docs): its trace of water keeps its mass and volume fraction
+            // and pushes on nothing.
+            let (a, rho, _, st) = state;
+            (a, rho, 0.0, st)
+        } else if mass > 2.0 * DRY_MASS_FRACTION * eos.rho0 * volume {
             let (a, rho, p, st) = state;
             // A full group's members sit at their own depths: the group's pressure is that of
             // its open volume's centroid, and each member adds the hydrostatic difference
@@ -443,7 +454,11 @@ pub fn finish_cells(
         };
         let strain_rate = if open_g > 0.0 { rate_g / open_g } else { 0.0 };
         let q = -q_coeff * rho * strain_rate;
-        let p_mom = if st == VOID { 0.0 } else { (p + a * q).max(0.0) };
+        let p_mom = if st == VOID || open_g < SLIVER_OPEN_FRACTION {
+            0.0
+        } else {
+            (p + a * q).max(0.0)
+        };
         let st = if st == FULL || st == VOID || a > 0.0 { st } else { VOID };
         write(c.cell, mass, (a, rho, p, p_mom, st));
     }

@@ -6,8 +6,9 @@
 //! the small tank). Archimedes: a sphere of specific gravity s settles with the submerged
 //! volume fraction s, i.e. its lowest point `u R` below the level with `u^2 (3 - u) / 4 = s`
 //! ([`archimedes_draft`]). The centre height above the far-field water level
-//! ([`far_level`]) is averaged over the last full oscillation (between the last two maxima
-//! of a 5-point running mean), or over the last 0.2 s once the heave has died out.
+//! ([`far_level`]) is averaged over the last full oscillation (between the last two maxima,
+//! or the last two minima if those close later, of a 5-point running mean), or over the last
+//! 0.2 s once the heave has died out.
 //!
 //! *Held* ([`held`]): the sphere is lowered to an imposed draft and held still; the coupling
 //! force is compared with the hydrostatic buoyancy `rho g V_sub` and with `rho g D`, D being
@@ -130,6 +131,12 @@ pub struct FloatSetup {
     pub stencil: Stencil,
     /// Simulated time (s).
     pub duration: f64,
+    /// Relaxation time (s) of a dashpot on the heave after the release, `None` for none: the
+    /// sphere's velocity decays as `exp(-dt / tau)` each step besides the water's forces. It
+    /// holds no force at rest, so the equilibrium is unchanged; it damps a heave the
+    /// coupling leaves ringing, whose time average is not the equilibrium (the waterplane
+    /// narrows with depth: a large heave dwells on the deep side).
+    pub heave_damping: Option<f64>,
 }
 
 impl Default for FloatSetup {
@@ -140,6 +147,7 @@ impl Default for FloatSetup {
             cells_per_radius: 4.0,
             stencil: Stencil::default(),
             duration: 1.2,
+            heave_damping: None,
         }
     }
 }
@@ -168,8 +176,28 @@ impl Floating {
     }
 }
 
+/// One line of a floating run's trace (every 50 steps after the release).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FloatTrace {
+    /// Time (s).
+    pub time: f64,
+    /// Centre height above the far-field level (m).
+    pub centre: f64,
+    /// Vertical velocity of the centre (m/s).
+    pub velocity: f64,
+    /// Vertical coupling force, whole model (N).
+    pub force: f64,
+    /// The sphere's weight, whole model (N).
+    pub weight: f64,
+}
+
 /// Lowers, releases and floats a sphere (module docs).
 pub fn float(f: &FloatSetup) -> Result<Floating, RunError> {
+    float_traced(f, |_| {})
+}
+
+/// [`float`], with `trace` seeing a line every 50 steps after the release.
+pub fn float_traced(f: &FloatSetup, mut trace: impl FnMut(&FloatTrace)) -> Result<Floating, RunError> {
     let sg = f.specific_gravity;
     if !(sg > 0.0 && sg < 1.0) {
         return Err(invalid(
@@ -178,6 +206,9 @@ pub fn float(f: &FloatSetup) -> Result<Floating, RunError> {
         ));
     }
     positive("cells_per_radius", f.cells_per_radius)?;
+    if let Some(tau) = f.heave_damping {
+        positive("heave_damping", tau)?;
+    }
     if f.duration.is_nan() || f.duration <= 0.6 {
         return Err(invalid("duration", &format!("must exceed 0.6 s, got {}", f.duration)));
     }
@@ -203,9 +234,29 @@ pub fn float(f: &FloatSetup) -> Result<Floating, RunError> {
         } else {
             s.duration - sim.time()
         };
-        sim.step(dt_max)?;
+        let dt = sim.step(dt_max)?;
+        if let (false, Some(tau)) = (lowering, f.heave_damping) {
+            let m = sim.body().metrics();
+            let decay = (-dt / tau).exp();
+            sim.body_mut()
+                .set_rigid_velocity(m.velocity.map(|v| v * decay), m.angular_velocity, m.centre_of_mass)
+                .map_err(|e| RunError::Fem {
+                    time: sim.time(),
+                    source: e,
+                })?;
+        }
         if !lowering && sim.steps().is_multiple_of(5) {
             history.push((sim.time(), sim.body().metrics().centre_of_mass[1] - far_level(&sim)));
+        }
+        if !lowering && sim.steps().is_multiple_of(50) {
+            let m = sim.body().metrics();
+            trace(&FloatTrace {
+                time: sim.time(),
+                centre: m.centre_of_mass[1] - far_level(&sim),
+                velocity: m.velocity[1],
+                force: sim.coupling_force()[1],
+                weight: m.mass * s.gravity,
+            });
         }
     }
     let smooth: Vec<f64> = (0..history.len())
@@ -217,8 +268,16 @@ pub fn float(f: &FloatSetup) -> Result<Floating, RunError> {
     let maxima: Vec<usize> = (1..smooth.len().saturating_sub(1))
         .filter(|&i| smooth[i] > smooth[i - 1] && smooth[i] >= smooth[i + 1] && history[i].0 > release_t + 0.3)
         .collect();
-    let (window, damped_out): (&[(f64, f64)], bool) = if maxima.len() >= 2 {
-        let (a, b) = (maxima[maxima.len() - 2], maxima[maxima.len() - 1]);
+    let minima: Vec<usize> = (1..smooth.len().saturating_sub(1))
+        .filter(|&i| smooth[i] < smooth[i - 1] && smooth[i] <= smooth[i + 1] && history[i].0 > release_t + 0.3)
+        .collect();
+    // The last full oscillation: between the last two maxima, or minima if those end later.
+    let last_pair = |e: &[usize]| (e.len() >= 2).then(|| (e[e.len() - 2], e[e.len() - 1]));
+    let period = match (last_pair(&maxima), last_pair(&minima)) {
+        (Some(a), Some(b)) => Some(if b.1 > a.1 { b } else { a }),
+        (a, b) => a.or(b),
+    };
+    let (window, damped_out): (&[(f64, f64)], bool) = if let Some((a, b)) = period {
         (&history[a..b], false)
     } else {
         let start = history.iter().position(|p| p.0 > s.duration - 0.2).unwrap_or(0);
