@@ -718,7 +718,7 @@ mod tests {
             cases[c].reference_source = Some("Table 7".into());
             cases[c].agrees_with_reference = a;
         }
-        let t = build(1, "t", &cases, Metric::CollisionTime, Stiffness::Only).unwrap();
+        let t = build(1, "t", &cases, Metric::CollisionTime, Stiffness::First).unwrap();
         let censored: Vec<bool> = t.cells[0].iter().map(|c| c.as_ref().unwrap().censored).collect();
         assert_eq!(censored, vec![false, true, false]);
         let svg = to_svg(&t);
@@ -733,7 +733,7 @@ mod tests {
         // Only the exact values span the colour scale.
         assert_eq!(numeric_range(&t), Some((0.005, 0.005)));
 
-        let o = build(1, "t", &cases, Metric::Outcome, Stiffness::Only).unwrap();
+        let o = build(1, "t", &cases, Metric::Outcome, Stiffness::First).unwrap();
         let a = o.reference_agreement.unwrap();
         assert_eq!((a.with_reference, a.compared, a.agree), (3, 2, 1));
         assert_eq!(o.reference_sources, vec!["Table 7".to_owned()]);

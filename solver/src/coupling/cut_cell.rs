@@ -23,9 +23,9 @@
 //!    faces ([`crate::fluid::cut`], item 1), so the impulses are equal and opposite but for
 //!    the hydrostatic rise across the cells, `sum rho_c g . (x_piece - x_c) S`: the weight of
 //!    water the cell-centred pressure misplaces by up to half a cell, without which a
-//!    floating body sits about `h / 4` off its waterline. Each piece's force goes to the four nodes of its quad with the
-//!    barycentric weights of the piece's centroid in its triangle (the quad centroid's
-//!    weight shared equally).
+//!    floating body sits about `h / 4` off its waterline. Each piece's force goes to the
+//!    four nodes of its quad with the barycentric weights of the piece's centroid in its
+//!    triangle (the quad centroid's weight shared equally).
 //! 3. *Water*: [`crate::fluid::Fluid::step_cut`] from the fractions at `x^n` to those at
 //!    `x^(n+1)`, after the sphere's step.
 //!
