@@ -36,16 +36,8 @@ fn floating_spheres_settle_at_the_archimedes_draft() {
             };
             let f = float(&setup).unwrap();
             eprintln!(
-                "{} stencil, specific gravity {sg}: centre {:.2} mm, Archimedes {:.2} mm, error {:.1} % of R, late swing {:.2} mm, window {:.3}-{:.3} s{}, leaked {:.2e} V",
-                if split { "split" } else { "single" },
-                f.centre * 1e3,
-                f.archimedes * 1e3,
-                100.0 * f.error_over_radius(),
-                f.swing * 1e3,
-                f.window.0,
-                f.window.1,
-                if f.damped_out { " (heave damped out)" } else { "" },
-                f.leaked_fraction
+                "{} stencil, specific gravity {sg}: {f}",
+                if split { "split" } else { "single" }
             );
             if f.error_over_radius() > tolerance(sg, split) {
                 failures.push(format!(

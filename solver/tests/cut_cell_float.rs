@@ -34,17 +34,7 @@ fn floats(cells_per_radius: f64) -> Vec<(f64, Floating)> {
                 ..FloatSetup::default()
             };
             let f = float(&setup).unwrap();
-            eprintln!(
-                "cut cells, R/{cells_per_radius}, s = {sg}: centre {:.2} mm, Archimedes {:.2} mm, error {:.1} % of R, late swing {:.2} mm, window {:.3}-{:.3} s{}, leaked {:.2e} V",
-                f.centre * 1e3,
-                f.archimedes * 1e3,
-                100.0 * f.error_over_radius(),
-                f.swing * 1e3,
-                f.window.0,
-                f.window.1,
-                if f.damped_out { " (heave damped out)" } else { "" },
-                f.leaked_fraction
-            );
+            eprintln!("cut cells, R/{cells_per_radius}, s = {sg}: {f}");
             (sg, f)
         })
         .collect()

@@ -432,7 +432,8 @@ pub fn finish_cells(
         // A cell with (almost) no water holds no pressure: then every face the momentum pass
         // leaves dry (`M_L + M_R <= 2 m_tiny`) has no pressure difference either, and the
         // water's and the body's impulses stay opposite (item 1).
-        let (a, rho, p, st) = if open_g < SLIVER_OPEN_FRACTION {
+        let sliver = open_g < SLIVER_OPEN_FRACTION;
+        let (a, rho, p, st) = if sliver {
             // A sliver (module docs): its trace of water keeps its mass and volume fraction
             // and pushes on nothing.
             let (a, rho, _, st) = state;
@@ -443,7 +444,7 @@ pub fn finish_cells(
             // its open volume's centroid, and each member adds the hydrostatic difference
             // `rho_w (phi_g - phi_i)`, so the faces inside the group balance gravity as in open
             // water and the body's surface pieces there feel their own depth.
-            if members > 1.0 && st == FULL && open_g > 0.0 {
+            if members > 1.0 && st == FULL {
                 (a, rho, (p + rho * (phi_g / open_g - potential(c.coords))).max(0.0), st)
             } else {
                 (a, rho, p, st)
@@ -454,7 +455,7 @@ pub fn finish_cells(
         };
         let strain_rate = if open_g > 0.0 { rate_g / open_g } else { 0.0 };
         let q = -q_coeff * rho * strain_rate;
-        let p_mom = if st == VOID || open_g < SLIVER_OPEN_FRACTION {
+        let p_mom = if st == VOID || sliver {
             0.0
         } else {
             (p + a * q).max(0.0)

@@ -169,6 +169,24 @@ pub struct Floating {
     pub leaked_fraction: f64,
 }
 
+impl std::fmt::Display for Floating {
+    /// One line: centre, Archimedes, error, late swing, window, leakage.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "centre {:.2} mm, Archimedes {:.2} mm, error {:.1} % of R, late swing {:.2} mm, window {:.3}-{:.3} s{}, leaked {:.2e} V",
+            self.centre * 1e3,
+            self.archimedes * 1e3,
+            100.0 * self.error_over_radius(),
+            self.swing * 1e3,
+            self.window.0,
+            self.window.1,
+            if self.damped_out { " (heave damped out)" } else { "" },
+            self.leaked_fraction
+        )
+    }
+}
+
 impl Floating {
     /// |centre - Archimedes| over R.
     pub fn error_over_radius(&self) -> f64 {
@@ -265,12 +283,18 @@ pub fn float_traced(f: &FloatSetup, mut trace: impl FnMut(&FloatTrace)) -> Resul
             history[a..b].iter().map(|p| p.1).sum::<f64>() / (b - a) as f64
         })
         .collect();
-    let maxima: Vec<usize> = (1..smooth.len().saturating_sub(1))
-        .filter(|&i| smooth[i] > smooth[i - 1] && smooth[i] >= smooth[i + 1] && history[i].0 > release_t + 0.3)
-        .collect();
-    let minima: Vec<usize> = (1..smooth.len().saturating_sub(1))
-        .filter(|&i| smooth[i] < smooth[i - 1] && smooth[i] <= smooth[i + 1] && history[i].0 > release_t + 0.3)
-        .collect();
+    // Indices of the running mean's maxima (`sign = 1`) or minima (`sign = -1`) after the
+    // release's transient.
+    let extrema = |sign: f64| -> Vec<usize> {
+        (1..smooth.len().saturating_sub(1))
+            .filter(|&i| {
+                sign * (smooth[i] - smooth[i - 1]) > 0.0
+                    && sign * (smooth[i] - smooth[i + 1]) >= 0.0
+                    && history[i].0 > release_t + 0.3
+            })
+            .collect()
+    };
+    let (maxima, minima) = (extrema(1.0), extrema(-1.0));
     // The last full oscillation: between the last two maxima, or minima if those end later.
     let last_pair = |e: &[usize]| (e.len() >= 2).then(|| (e[e.len() - 2], e[e.len() - 1]));
     let period = match (last_pair(&maxima), last_pair(&minima)) {
