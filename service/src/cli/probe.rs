@@ -12,14 +12,20 @@
 //!     [--single-spring] [--sample-offset S] [--trace]
 //! ricochet probe dam-break [--cells-per-a 20] [--slip | --floor-only] [--sound-speed 40]
 //!     [--cfl 0.8] [--b1 0.06] [--from-rest] [--tau-end 4.2] [--table]
+//! ricochet probe critical-angle [--specific-gravity 1,2,4] [--model cel|rom]
+//!     [--coupling cut-cell|penalty] [--v0 V] [--tank-length L] [--duration T]
+//!     [--bracket 0.7,1.3] [--tolerance 0.5]
 //! ```
 //!
 //! Each list flag (`--cells-per-a 10,20,40`) runs one case per value and prints one line each.
 use std::path::PathBuf;
+use std::time::Instant;
 
 use anyhow::{Context, ensure};
 use clap::{Args, Subcommand};
+use ricochet_solver::run::RunControl;
 use ricochet_solver::scenario::CouplingKind;
+use ricochet_solver::validation::critical_angle::{self, CriticalAngle, RigidSkim, Throw};
 use ricochet_solver::validation::dam_break::{self, DamBreakSetup, GATE_RELEASE_SHIFT, LAYERS};
 use ricochet_solver::validation::float::{self, FloatSetup, HeldSetup, Stencil};
 use ricochet_solver::validation::reference::shiffman_spencer_slam;
@@ -43,6 +49,9 @@ enum ProbeCommand {
     Held(HeldArgs),
     /// Collapse of a water column against Martin & Moyce (1952).
     DamBreak(DamBreakArgs),
+    /// A rigid sphere thrown at shallow angles: its critical angle of ricochet by bisection,
+    /// against the seed's equation 1 (18 deg / sqrt(specific gravity)).
+    CriticalAngle(CriticalAngleArgs),
 }
 
 /// The coupling flags shared by the sphere probes.
@@ -175,6 +184,34 @@ struct DamBreakArgs {
     table: bool,
 }
 
+#[derive(Debug, Args)]
+struct CriticalAngleArgs {
+    /// Specific gravities of the rigid sphere (comma-separated).
+    #[arg(long, value_delimiter = ',', default_value = "1,2,4")]
+    specific_gravity: Vec<f64>,
+    /// The model: `cel` (the set-up of `RigidSkim::cel`) or `rom` (`RigidSkim::rom`).
+    #[arg(long, value_parser = ["cel", "rom"], default_value = "cel")]
+    model: String,
+    /// The CEL's coupling: `penalty` or `cut-cell`.
+    #[arg(long, value_parser = parse_coupling, default_value = "cut-cell")]
+    coupling: CouplingKind,
+    /// Impact speed (m/s) [default: the set-up's].
+    #[arg(long)]
+    v0: Option<f64>,
+    /// Tank length (m) [default: the set-up's].
+    #[arg(long)]
+    tank_length: Option<f64>,
+    /// Longest simulated time per throw (s) [default: the set-up's].
+    #[arg(long)]
+    duration: Option<f64>,
+    /// The bisection's bracket as fractions of equation 1's angle.
+    #[arg(long, value_delimiter = ',', default_value = "0.7,1.3")]
+    bracket: Vec<f64>,
+    /// Bisection tolerance (deg).
+    #[arg(long, default_value_t = 0.5)]
+    tolerance: f64,
+}
+
 /// Runs `ricochet probe`.
 pub fn run(args: ProbeArgs) -> anyhow::Result<()> {
     match args.command {
@@ -182,7 +219,69 @@ pub fn run(args: ProbeArgs) -> anyhow::Result<()> {
         ProbeCommand::Float(a) => float_probe(a),
         ProbeCommand::Held(a) => held_probe(a),
         ProbeCommand::DamBreak(a) => dam_break_probe(a),
+        ProbeCommand::CriticalAngle(a) => critical_angle_probe(a),
     }
+}
+
+fn critical_angle_probe(a: CriticalAngleArgs) -> anyhow::Result<()> {
+    ensure!(
+        !a.specific_gravity.is_empty(),
+        "--specific-gravity: give at least one value"
+    );
+    ensure!(
+        a.bracket.len() == 2,
+        "--bracket: give two fractions of equation 1's angle, low,high"
+    );
+    let mut setup = if a.model == "rom" {
+        RigidSkim::rom()
+    } else {
+        RigidSkim::cel(a.coupling)
+    };
+    setup.v0 = a.v0.unwrap_or(setup.v0);
+    setup.tank_length = a.tank_length.unwrap_or(setup.tank_length);
+    setup.duration = a.duration.unwrap_or(setup.duration);
+    let model = match (a.model.as_str(), a.coupling) {
+        ("rom", _) => "rom",
+        (_, CouplingKind::Penalty) => "cel with the penalty coupling",
+        (_, CouplingKind::CutCell) => "cel with the cut-cell coupling",
+    };
+    println!(
+        "{model}: rigid sphere R = 25.4 mm at {} m/s, tank {} m, at most {} s per throw",
+        setup.v0, setup.tank_length, setup.duration
+    );
+    println!(
+        "{:>5}  {:>10}  {:>14}  {:>8}",
+        "s", "eq. 1 (deg)", "critical (deg)", "ratio"
+    );
+    for &sg in &a.specific_gravity {
+        let eq1 = critical_angle::equation_1(sg);
+        let started = Instant::now();
+        let (angle, runs) =
+            critical_angle::critical_angle(a.bracket[0] * eq1, a.bracket[1] * eq1, a.tolerance, |beta| {
+                let r = ricochet_solver::run::run(&setup.scenario(sg, beta)?, &RunControl::default())?;
+                let t = Throw::from_report(beta, &r);
+                println!(
+                    "        beta {beta:6.2} deg: {} ({:?} at {:.1} ms)",
+                    t.outcome.name(),
+                    t.stop,
+                    t.final_time * 1e3
+                );
+                Ok(t)
+            })
+            .with_context(|| format!("specific gravity {sg}"))?;
+        let shown = match angle {
+            CriticalAngle::Found { skips, fails } => format!("{skips:.2}-{fails:.2}"),
+            CriticalAngle::Below(b) => format!("< {b:.2}"),
+            CriticalAngle::Above(b) => format!("> {b:.2}"),
+        };
+        let ratio = angle.angle().map_or("-".to_owned(), |t| format!("{:.3}", t / eq1));
+        println!(
+            "{sg:>5.2}  {eq1:>10.2}  {shown:>14}  {ratio:>8}   ({} runs, {:.0} s)",
+            runs.len(),
+            started.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
 }
 
 fn slam_probe(a: SlamArgs) -> anyhow::Result<()> {

@@ -7,6 +7,9 @@
 //! * [`slam`]: a rigid sphere driven into still water at constant speed (slamming coefficient).
 //! * [`float`]: a rigid sphere floating at its Archimedes draft, and held at imposed drafts.
 //! * [`dam_break`]: collapse of a water column against Martin & Moyce.
+//! * [`critical_angle`]: the rigid sphere's critical angle of ricochet against the seed's
+//!   equation 1, by bisection.
+pub mod critical_angle;
 pub mod dam_break;
 pub mod float;
 pub mod reference;
