@@ -2,11 +2,12 @@
 # Slurm array of long-lived `ricochet worker`s pulling cases from one shared Postgres queue.
 #
 #   export RICOCHET_DATABASE_URL=postgres://ricochet@db.example.org:5432/ricochet
-#   sbatch --array=0-31 --cpus-per-task=4 sweeps/slurm/ricochet-workers.sbatch
+#   cpus=$(sinfo -h -o '%c' | tr -d '+' | sort -n | head -n 1)   # CPUs of the smallest node
+#   sbatch --array=0-31 --cpus-per-task="$cpus" sweeps/slurm/ricochet-workers.sbatch
 #
-# Size --cpus-per-task to your nodes (`sinfo -o '%N %c'` lists their CPUs): a task asking for
-# more CPUs than any node has stays PENDING for ever (squeue's reason column then says
-# ReqNodeNotAvail or Resources). The default below, 1, fits every node.
+# Size --cpus-per-task from your nodes, as above (`sinfo -o '%N %c'` lists them): a task
+# asking for more CPUs than any node has stays PENDING for ever, and only squeue's reason
+# column (ReqNodeNotAvail or Resources) says why. The default below, 1, fits every node.
 #
 # Each array task is one worker process that runs one case per allocated CPU at a time and
 # keeps claiming cases until the queue has been empty for IDLE_EXIT seconds (the sweep is
@@ -36,8 +37,8 @@ IDLE_EXIT="${IDLE_EXIT:-300}"
 # Most cases one task takes on (it finishes the running ones, then exits).
 MAX_CASES="${MAX_CASES:-100000}"
 # Lease (s): a case whose worker sent no heartbeat for this long is rescued. Every worker and
-# the server of one queue should use the same value; 30 is `ricochet serve`'s and
-# `ricochet worker`'s default.
+# the server of one queue must use the same value; 30 is the default of `ricochet serve`,
+# `ricochet worker` and `ricochet sweep` (`--lease-seconds`).
 LEASE_SECONDS="${LEASE_SECONDS:-30}"
 # Backoff after a case's first failed attempt (s), doubling per attempt (the queue's default).
 BACKOFF_SECONDS="${BACKOFF_SECONDS:-5}"
@@ -45,13 +46,22 @@ BACKOFF_SECONDS="${BACKOFF_SECONDS:-5}"
 MAX_ATTEMPTS="${MAX_ATTEMPTS:-3}"
 SLOTS="${SLURM_CPUS_PER_TASK:-1}"
 
+# Every setting is a number; a typo fails here rather than in the middle of a sweep.
+for name in IDLE_EXIT MAX_CASES LEASE_SECONDS BACKOFF_SECONDS MAX_ATTEMPTS; do
+  value="${!name}"
+  if ! [[ "$value" =~ ^[0-9]+([.][0-9]+)?$ ]] || ! awk -v v="$value" 'BEGIN { exit !(v > 0) }'; then
+    echo "${name}=${value}: a positive number is required" >&2
+    exit 2
+  fi
+done
+
 # A case whose worker was killed outright is rescued after the lease and can be claimed again
 # after its backoff, BACKOFF_SECONDS * 2^(MAX_ATTEMPTS - 2) at the longest (600 s cap). A
 # worker that leaves sooner than that can leave such a case with no worker at all.
 longest_backoff=$(awk -v b="$BACKOFF_SECONDS" -v n="$MAX_ATTEMPTS" 'BEGIN { x = b * 2 ^ (n - 2); if (x > 600) x = 600; if (x < 0) x = 0; print x }')
 if ! awk -v i="$IDLE_EXIT" -v l="$LEASE_SECONDS" -v b="$longest_backoff" 'BEGIN { exit !(i > l + b) }'; then
   echo "IDLE_EXIT=${IDLE_EXIT} s must exceed LEASE_SECONDS + the longest backoff = ${LEASE_SECONDS} + ${longest_backoff} s," \
-    "or a case rescued after a hard kill can be left with no worker" >&2
+    "or a case rescued after a hard kill can be left with no worker (raise IDLE_EXIT; sweeps/slurm/README.md)" >&2
   exit 2
 fi
 

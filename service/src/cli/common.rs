@@ -13,17 +13,18 @@ pub const DEFAULT_DATABASE_URL: &str = "sqlite://ricochet.db";
 /// Queue timing, shared by `serve`, `worker` and `sweep`.
 #[derive(Debug, Clone, Args)]
 pub struct QueueArgs {
-    /// Lease length, s: a case whose worker sent no heartbeat for this long is rescued.
-    #[arg(long, default_value_t = 30.0)]
+    /// Lease length, s: a case whose worker sent no heartbeat for this long is rescued. The
+    /// server and every worker of one queue use the same value.
+    #[arg(long, default_value_t = QueuePolicy::default().lease.as_secs_f64())]
     pub lease_seconds: f64,
     /// Heartbeat interval, s (default: a third of the lease).
     #[arg(long)]
     pub heartbeat_seconds: Option<f64>,
     /// Backoff after a first failed attempt, s (doubling per attempt).
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, default_value_t = QueuePolicy::default().backoff_base.as_secs_f64())]
     pub backoff_seconds: f64,
     /// Longest backoff, s.
-    #[arg(long, default_value_t = 600.0)]
+    #[arg(long, default_value_t = QueuePolicy::default().backoff_cap.as_secs_f64())]
     pub backoff_cap_seconds: f64,
     /// Time between claims while the queue is empty, s.
     #[arg(long, default_value_t = 0.25)]

@@ -1,6 +1,7 @@
 //! `ricochet run [SCENARIO] [flags]`: one impact, from a scenario file (TOML, or JSON by
 //! extension) and/or flags; prints the metrics (or, with `--json`, the summary as JSON on
-//! stdout in SI units) and writes outputs into `--output DIR`.
+//! stdout in SI units) and writes outputs into `--output DIR` (with `--movie`, also the
+//! impact's animation `impact.gif`).
 //!
 //! Flags override the file. `--mesh-size` sets both meshes (sphere and tank); set
 //! `sphere.mesh_size` and `tank.mesh_size` in a scenario file to make them differ.
@@ -10,6 +11,7 @@ use std::sync::Arc;
 
 use anyhow::{Context, bail};
 use clap::Args;
+use ricochet_solver::cel::output::OutputOptions;
 use ricochet_solver::run::{Progress, RunControl, RunReport};
 use ricochet_solver::scenario::{Extension, ModelKind, Scenario, merge_json};
 use serde_json::{Value, json};
@@ -53,9 +55,17 @@ pub struct RunArgs {
     /// `fast_relaxation:g=0.3,tau=0.002`.
     #[arg(long = "extension")]
     pub extensions: Vec<String>,
-    /// Write the summary, time series, slice pictures and VTK files into this directory.
+    /// Write the summary, time series, trajectory plot, slice pictures and VTK files into
+    /// this directory.
     #[arg(long)]
     pub output: Option<PathBuf>,
+    /// Also write `impact.gif` into `--output DIR`: the z = 0 slice as an animation, one
+    /// frame every `--movie-interval` of simulated time (CEL only).
+    #[arg(long)]
+    pub movie: bool,
+    /// Simulated time between the movie's frames (s).
+    #[arg(long, default_value_t = 5e-4, allow_negative_numbers = true)]
+    pub movie_interval: f64,
     /// Print the summary as JSON on stdout (no progress bar).
     #[arg(long)]
     pub json: bool,
@@ -189,9 +199,31 @@ pub fn summary_json(r: &RunReport, extra: &[(&str, Value)]) -> Value {
     v
 }
 
+/// Most frames a movie may have (a frame of the GIF is about 40 kB).
+const MAX_MOVIE_FRAMES: f64 = 2000.0;
+
 /// Runs `ricochet run`.
 pub fn run(args: RunArgs) -> anyhow::Result<()> {
     let scenario = scenario_from_args(&args)?;
+    if args.movie {
+        if args.output.is_none() {
+            bail!("--movie writes impact.gif into --output DIR: give --output");
+        }
+        if scenario.model != ModelKind::Cel {
+            bail!("--movie draws the water around the sphere: it needs the CEL model (--model cel)");
+        }
+        if !(args.movie_interval > 0.0 && args.movie_interval.is_finite()) {
+            bail!("--movie-interval must be a positive time (s), not {}", args.movie_interval);
+        }
+        let frames = (scenario.duration / args.movie_interval).floor() + 1.0;
+        if frames > MAX_MOVIE_FRAMES {
+            bail!(
+                "--movie-interval {} s gives {frames} frames over {} s; at most {MAX_MOVIE_FRAMES} (raise the interval)",
+                args.movie_interval,
+                scenario.duration
+            );
+        }
+    }
     // The same admission as the service's: a run that would not fit is refused up front.
     ricochet_service::admission::check(&scenario, &args.limits.limits(1)?)
         .map_err(|e| anyhow::anyhow!("{}", e.to_string().trim_start_matches("scenario.")))?;
@@ -236,7 +268,11 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     }
     let (report, extra) = match scenario.model {
         ModelKind::Cel => {
-            let r = ricochet_solver::cel::run_detailed(&scenario, &control, args.output.as_deref())?;
+            let outputs = args.output.as_deref().map(|dir| OutputOptions {
+                dir: dir.to_path_buf(),
+                movie_interval: args.movie.then_some(args.movie_interval),
+            });
+            let r = ricochet_solver::cel::run_with_outputs(&scenario, &control, outputs.as_ref())?;
             let files: Vec<String> = r.files.iter().map(|p| p.display().to_string()).collect();
             let extra = vec![
                 ("max_leakage_ratio", json!(r.max_leakage_ratio)),
@@ -255,7 +291,16 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
                     .with_context(|| format!("writing {}", summary.display()))?;
                 let series = dir.join("series.csv");
                 std::fs::write(&series, r.series.to_csv()).with_context(|| format!("writing {}", series.display()))?;
-                files = vec![summary.display().to_string(), series.display().to_string()];
+                let plot = dir.join("trajectory.svg");
+                let title = format!(
+                    "ROM: V0 = {} m/s, beta = {} deg: {}",
+                    scenario.impact.v0,
+                    scenario.impact.beta,
+                    r.summary.outcome.name()
+                );
+                ricochet_solver::output::plots::write_trajectory_svg(&r.series, &title, &plot)
+                    .map_err(|e| anyhow::anyhow!("writing {}: {e}", plot.display()))?;
+                files = [summary, series, plot].iter().map(|p| p.display().to_string()).collect();
             }
             (r, vec![("files", json!(files))])
         }

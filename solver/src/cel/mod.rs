@@ -419,11 +419,24 @@ pub fn run(scenario: &Scenario, control: &RunControl) -> Result<RunReport, RunEr
 /// Runs a scenario with the CEL model, writing outputs (summary, series, diagnostics,
 /// slice pictures and VTK files at the snapshot times) into `output` when given.
 pub fn run_detailed(scenario: &Scenario, control: &RunControl, output: Option<&Path>) -> Result<CelReport, RunError> {
+    run_with_outputs(scenario, control, output.map(output::OutputOptions::new).as_ref())
+}
+
+/// Runs a scenario with the CEL model, writing the outputs of `output` when given: those of
+/// [`run_detailed`] and, with a movie interval, the animation `impact.gif`
+/// ([`output`] module docs).
+pub fn run_with_outputs(
+    scenario: &Scenario,
+    control: &RunControl,
+    output: Option<&output::OutputOptions>,
+) -> Result<CelReport, RunError> {
     let started = Instant::now();
     scenario.validate()?;
     let eff = scenario.effective();
     let mut sim = CelSimulation::new(setup::build(&eff)?, eff.sphere.radius);
-    let mut writer = output.map(|dir| output::SnapshotWriter::new(dir, &eff)).transpose()?;
+    let mut writer = output
+        .map(|o| output::SnapshotWriter::with_options(o, &eff))
+        .transpose()?;
     let duration = eff.duration;
     let interval = eff.outputs.sample_interval;
     let capacity = (duration / interval).ceil() as usize + 2;
@@ -448,6 +461,7 @@ pub fn run_detailed(scenario: &Scenario, control: &RunControl, output: Option<&P
             w.snapshot(&sim)?;
             next_snapshot += 1;
         }
+        w.movie_frame(&sim)?;
     }
     while sim.time() < duration * (1.0 - 1e-12) {
         if sim.steps().is_multiple_of(CANCEL_CHECK_STEPS) && control.is_cancelled() {
@@ -459,6 +473,7 @@ pub fn run_detailed(scenario: &Scenario, control: &RunControl, output: Option<&P
                 w.snapshot(&sim)?;
                 next_snapshot += 1;
             }
+            w.movie_frame(&sim)?;
         }
         let at_end = sim.time() >= duration * (1.0 - 1e-12);
         if sim.time() >= next_sample || at_end {

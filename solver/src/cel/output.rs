@@ -6,7 +6,9 @@
 //! * `diagnostics.csv`: the coupling's and the water's books per sample (half model);
 //! * at each snapshot time t (ms in the name): `slice_t{t}ms.png`, the z = 0 plane of the
 //!   water fraction (white void to blue water, one block of pixels per cell, y up) around
-//!   the sphere with its outline in red, as the seed's Figures 6 and 7; and with `outputs.vtk`,
+//!   the sphere, whose section is coloured by its strain energy density, with axes in mm,
+//!   the time, a scale bar and a legend ([`crate::output::slice`]), as the seed's Figures 6
+//!   and 7; and with `outputs.vtk`,
 //!   `water_t{t}ms.vtk` (legacy VTK structured points: water fraction, pressure, density,
 //!   velocity) and `sphere_t{t}ms.vtu` (VTK XML unstructured grid of the deformed half mesh:
 //!   displacement and velocity per node, Cauchy and von Mises stress and strain energy
@@ -15,14 +17,19 @@
 //! * with `outputs.vtk`, `sphere.pvd`: the collection of the sphere's files with their
 //!   times, which ParaView opens as the impact's animation;
 //! * `trajectory.svg`: the centre's height, the path angle and the energy ratios against
-//!   time ([`crate::output::plots`]).
+//!   time ([`crate::output::plots`]);
+//! * with a movie ([`OutputOptions::movie_interval`]), `impact.gif`: the same slice every
+//!   interval of simulated time from the start to the end of the run, an animated GIF that
+//!   loops ([`MOVIE_PLOT_WIDTH`], [`MOVIE_FRAME_DELAY`]).
 use std::fs::File;
-use std::io::BufWriter;
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use super::{CelReport, CelSimulation, diagnostics_csv};
 use crate::fem::LagrangianBody;
 use crate::output::paraview::{Collection, write_sphere_vtu};
+use crate::output::raster::GifMovie;
+use crate::output::slice::{SliceStyle, slice_picture};
 use crate::run::RunError;
 use crate::scenario::Scenario;
 
@@ -33,12 +40,52 @@ fn io_err(path: &Path, e: impl std::fmt::Display) -> RunError {
     }
 }
 
+/// Width of the plot area of a movie frame (px); the frame is
+/// [`SliceStyle::size`] of it, 864 x 464 px.
+pub const MOVIE_PLOT_WIDTH: usize = 480;
+/// How long each movie frame shows (hundredths of a second).
+pub const MOVIE_FRAME_DELAY: u16 = 8;
+/// Width of the plot area of a snapshot picture (px).
+pub const SLICE_PLOT_WIDTH: usize = 760;
+
+/// Where a run writes its files, and whether it writes a movie.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputOptions {
+    /// The output directory (created with its parents).
+    pub dir: PathBuf,
+    /// Interval of simulated time between the frames of `impact.gif` (s); `None` writes no
+    /// movie.
+    pub movie_interval: Option<f64>,
+}
+
+impl OutputOptions {
+    /// Outputs into `dir`, no movie.
+    pub fn new(dir: &Path) -> Self {
+        Self {
+            dir: dir.to_path_buf(),
+            movie_interval: None,
+        }
+    }
+}
+
+/// The movie being written: the GIF, its style and the time of its next frame.
+#[derive(Debug)]
+struct Movie {
+    gif: GifMovie<BufWriter<File>>,
+    path: PathBuf,
+    style: SliceStyle,
+    interval: f64,
+    next: f64,
+}
+
 /// Writes the snapshots of a run and its summary files.
 #[derive(Debug)]
 pub struct SnapshotWriter {
     dir: PathBuf,
     vtk: bool,
+    style: SliceStyle,
     sphere_files: Collection,
+    movie: Option<Movie>,
     /// Files written so far.
     pub files: Vec<PathBuf>,
 }
@@ -46,20 +93,75 @@ pub struct SnapshotWriter {
 impl SnapshotWriter {
     /// Creates `dir` (and its parents) for the run of `scenario`.
     pub fn new(dir: &Path, scenario: &Scenario) -> Result<Self, RunError> {
+        Self::with_options(&OutputOptions::new(dir), scenario)
+    }
+
+    /// Creates the output directory of `options` for the run of `scenario` and, with a movie
+    /// interval, starts `impact.gif`.
+    pub fn with_options(options: &OutputOptions, scenario: &Scenario) -> Result<Self, RunError> {
+        let dir = &options.dir;
         std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
+        let movie = match options.movie_interval {
+            Some(interval) if !(interval > 0.0 && interval.is_finite()) => {
+                return Err(RunError::Output {
+                    path: dir.display().to_string(),
+                    message: format!("the movie's frame interval must be positive, not {interval} s"),
+                });
+            }
+            Some(interval) => {
+                let path = dir.join("impact.gif");
+                let style = SliceStyle::for_scenario(scenario, MOVIE_PLOT_WIDTH);
+                let (w, h) = style.size();
+                let file = File::create(&path).map_err(|e| io_err(&path, e))?;
+                let gif = GifMovie::new(BufWriter::new(file), w, h, MOVIE_FRAME_DELAY).map_err(|e| io_err(&path, e))?;
+                Some(Movie {
+                    gif,
+                    path,
+                    style,
+                    interval,
+                    next: 0.0,
+                })
+            }
+            None => None,
+        };
         Ok(Self {
             dir: dir.to_path_buf(),
             vtk: scenario.outputs.vtk,
+            style: SliceStyle::for_scenario(scenario, SLICE_PLOT_WIDTH),
             sphere_files: Collection::default(),
+            movie,
             files: Vec::new(),
         })
+    }
+
+    /// Adds the movie's frame when its time has come (a frame at each multiple of the
+    /// interval, drawn at the first step at or past it).
+    pub fn movie_frame(&mut self, sim: &CelSimulation) -> Result<(), RunError> {
+        let Some(m) = self.movie.as_mut() else {
+            return Ok(());
+        };
+        if sim.time() < m.next * (1.0 - 1e-9) {
+            return Ok(());
+        }
+        m.gif
+            .push(&slice_picture(sim, &m.style))
+            .map_err(|e| io_err(&m.path, e))?;
+        while m.next <= sim.time() * (1.0 + 1e-9) {
+            m.next += m.interval;
+        }
+        Ok(())
+    }
+
+    /// Frames of the movie so far (0 without one).
+    pub fn movie_frames(&self) -> usize {
+        self.movie.as_ref().map_or(0, |m| m.gif.frames)
     }
 
     /// Writes the slice picture (and VTK files) of the simulation now.
     pub fn snapshot(&mut self, sim: &CelSimulation) -> Result<(), RunError> {
         let tag = format!("t{:07.3}ms", sim.time() * 1e3);
         let png = self.dir.join(format!("slice_{tag}.png"));
-        write_slice_png(sim, &png).map_err(|e| io_err(&png, e))?;
+        write_slice_png_styled(sim, &self.style, &png).map_err(|e| io_err(&png, e))?;
         self.files.push(png);
         if self.vtk {
             let water = self.dir.join(format!("water_{tag}.vtk"));
@@ -74,9 +176,14 @@ impl SnapshotWriter {
         Ok(())
     }
 
-    /// Writes `summary.json`, `series.csv`, `diagnostics.csv` and (with VTK files)
-    /// `sphere.pvd`.
+    /// Writes `summary.json`, `series.csv`, `trajectory.svg`, `diagnostics.csv`, (with VTK
+    /// files) `sphere.pvd`, and closes `impact.gif`.
     pub fn finish(&mut self, report: &mut CelReport) -> Result<(), RunError> {
+        if let Some(m) = self.movie.take() {
+            let mut w = m.gif.finish().map_err(|e| io_err(&m.path, e))?;
+            w.flush().map_err(|e| io_err(&m.path, e))?;
+            self.files.push(m.path);
+        }
         if !self.sphere_files.entries.is_empty() {
             let pvd = self.dir.join("sphere.pvd");
             self.sphere_files.write(&pvd).map_err(|e| io_err(&pvd, e))?;
@@ -123,89 +230,15 @@ pub fn summary_value(r: &CelReport) -> serde_json::Value {
     })
 }
 
-/// Picture of the z = 0 plane: water fraction, sphere outline (module docs). The picture
-/// frames the sphere: from 6 R behind its centre to 4 R ahead, 4 R below the surface to
-/// 3 R above it (clipped to the tank), about 800 pixels wide.
+/// Writes the z = 0 slice of `sim` now as a PNG ([`crate::output::slice`]) in the default
+/// style (its colour map spans the picture's own largest strain energy density).
 pub fn write_slice_png(sim: &CelSimulation, path: &Path) -> std::io::Result<()> {
-    let water = sim.water();
-    let g = *water.grid();
-    let r = sim.radius();
-    let centre = sim.body().metrics().centre_of_mass;
-    let cell = |x: f64, a: usize| (((x - g.origin[a]) / g.h).floor().max(0.0) as usize).min(g.n[a]);
-    let (i0, i1) = (
-        cell(centre[0] - 6.0 * r, 0),
-        cell(centre[0] + 4.0 * r, 0).max(cell(centre[0] - 6.0 * r, 0) + 1),
-    );
-    let (j0, j1) = (cell(-4.0 * r, 1), cell(3.0 * r, 1).max(cell(-4.0 * r, 1) + 1));
-    let (i1, j1) = (i1.min(g.n[0]), j1.min(g.n[1]));
-    let (nx, ny) = (i1 - i0, j1 - j0);
-    let scale = (800 / nx.max(1)).clamp(1, 32);
-    let (w, h) = (nx * scale, ny * scale);
-    let slice = water.water_fraction_slice(0);
-    let mut img = vec![255u8; w * h * 3];
-    for j in 0..ny {
-        for i in 0..nx {
-            let f = slice[(i0 + i) + g.n[0] * (j0 + j)].clamp(0.0, 1.0);
-            let rgb = [
-                (255.0 - f * (255.0 - 30.0)) as u8,
-                (255.0 - f * (255.0 - 90.0)) as u8,
-                (255.0 - f * (255.0 - 200.0)) as u8,
-            ];
-            for py in 0..scale {
-                let row = h - 1 - (j * scale + py);
-                for px in 0..scale {
-                    let o = 3 * (row * w + i * scale + px);
-                    img[o..o + 3].copy_from_slice(&rgb);
-                }
-            }
-        }
-    }
-    // Sphere outline: the surface face edges lying on z = 0.
-    let body = sim.body();
-    let mesh = body.mesh();
-    let pos = body.positions();
-    let mut on_plane = vec![false; mesh.node_count()];
-    for &a in &mesh.symmetry_nodes {
-        on_plane[a] = true;
-    }
-    let x0 = g.origin[0] + i0 as f64 * g.h;
-    let y0 = g.origin[1] + j0 as f64 * g.h;
-    let to_px = |a: usize| -> (f64, f64) {
-        let x = (pos.x[a] - x0) / g.h * scale as f64;
-        let y = h as f64 - (pos.y[a] - y0) / g.h * scale as f64;
-        (x, y)
-    };
-    for f in &mesh.surface_faces {
-        for e in 0..4 {
-            let (a, b) = (f[e], f[(e + 1) % 4]);
-            if on_plane[a] && on_plane[b] {
-                draw_line(&mut img, w, h, to_px(a), to_px(b), [220, 20, 20]);
-            }
-        }
-    }
-    let file = File::create(path)?;
-    let mut enc = png::Encoder::new(BufWriter::new(file), w as u32, h as u32);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    let mut writer = enc.write_header().map_err(std::io::Error::other)?;
-    writer.write_image_data(&img).map_err(std::io::Error::other)?;
-    Ok(())
+    write_slice_png_styled(sim, &SliceStyle::default(), path)
 }
 
-/// A 2-pixel line from `p` to `q` (pixel coordinates).
-fn draw_line(img: &mut [u8], w: usize, h: usize, p: (f64, f64), q: (f64, f64), rgb: [u8; 3]) {
-    let len = (q.0 - p.0).hypot(q.1 - p.1);
-    let steps = (2.0 * len).ceil().max(1.0) as usize;
-    for s in 0..=steps {
-        let t = s as f64 / steps as f64;
-        let x = p.0 + t * (q.0 - p.0);
-        let y = p.1 + t * (q.1 - p.1);
-        for (dx, dy) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)] {
-            let (xi, yi) = ((x + dx - 0.5).floor(), (y + dy - 0.5).floor());
-            if xi >= 0.0 && yi >= 0.0 && (xi as usize) < w && (yi as usize) < h {
-                let o = 3 * (yi as usize * w + xi as usize);
-                img[o..o + 3].copy_from_slice(&rgb);
-            }
-        }
-    }
+/// Writes the z = 0 slice of `sim` now as a PNG in `style`.
+pub fn write_slice_png_styled(sim: &CelSimulation, style: &SliceStyle, path: &Path) -> std::io::Result<()> {
+    let mut w = BufWriter::new(File::create(path)?);
+    slice_picture(sim, style).write_png(&mut w)?;
+    w.flush()
 }
