@@ -52,38 +52,8 @@ pub fn stiffness_label(shear_modulus: Option<f64>, rigid: bool) -> String {
     }
 }
 
-/// How an impact ends (docs/model/design.md section 5).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, ToSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum Outcome {
-    /// The sphere loses contact and rises clear of the surface, moving up.
-    Skip,
-    /// Still at the surface, moving mostly horizontally.
-    Transitional,
-    /// Entrained below the surface.
-    Sink,
-}
-
-impl Outcome {
-    /// The lower-case name used in JSON, SQL and CSV.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Outcome::Skip => "skip",
-            Outcome::Transitional => "transitional",
-            Outcome::Sink => "sink",
-        }
-    }
-
-    /// Parses the lower-case name.
-    pub fn parse(s: &str) -> Option<Outcome> {
-        match s {
-            "skip" => Some(Outcome::Skip),
-            "transitional" => Some(Outcome::Transitional),
-            "sink" => Some(Outcome::Sink),
-            _ => None,
-        }
-    }
-}
+/// How an impact ends: the solver's outcome, with its OpenAPI schema.
+pub use ricochet_solver::metrics::Outcome;
 
 /// The metrics of one run (docs/model/design.md section 5). `None` where a metric is undefined for the
 /// run (for example no exit speed for a sphere that sinks).
@@ -110,22 +80,9 @@ pub struct Metrics {
 }
 
 impl Metrics {
-    /// The numeric metric of that name, if it is one and defined.
-    pub fn value(&self, name: &str) -> Option<f64> {
-        match name {
-            "energy_ratio" => self.energy_ratio,
-            "collision_time" => self.collision_time,
-            "deformation_time" => self.deformation_time,
-            "exit_speed" => self.exit_speed,
-            "exit_angle" => self.exit_angle,
-            "max_aspect_ratio" => self.max_aspect_ratio,
-            _ => None,
-        }
-    }
-
-    /// The name of the first non-finite metric, if any: a run that produced NaN is
-    /// reported as failed rather than stored.
-    pub fn first_non_finite(&self) -> Option<&'static str> {
+    /// The numeric metrics by name, in the order of the fields. A new numeric metric is a
+    /// field and one entry here; [`Metrics::value`] and [`Metrics::first_non_finite`] follow.
+    pub fn numeric(&self) -> [(&'static str, Option<f64>); 6] {
         [
             ("energy_ratio", self.energy_ratio),
             ("collision_time", self.collision_time),
@@ -134,9 +91,40 @@ impl Metrics {
             ("exit_angle", self.exit_angle),
             ("max_aspect_ratio", self.max_aspect_ratio),
         ]
-        .into_iter()
-        .find(|(_, v)| v.is_some_and(|v| !v.is_finite()))
-        .map(|(n, _)| n)
+    }
+
+    /// The numeric metric of that name, if it is one and defined.
+    pub fn value(&self, name: &str) -> Option<f64> {
+        self.numeric().into_iter().find(|(n, _)| *n == name).and_then(|(_, v)| v)
+    }
+
+    /// The name of the first non-finite metric, if any: a run that produced NaN is
+    /// reported as failed rather than stored.
+    pub fn first_non_finite(&self) -> Option<&'static str> {
+        self.numeric()
+            .into_iter()
+            .find(|(_, v)| v.is_some_and(|v| !v.is_finite()))
+            .map(|(n, _)| n)
+    }
+}
+
+/// The stored metrics of a solver run (ROM or CEL): the solver's [`Summary`] less what the
+/// queue does not keep per case (outcome time, energy books, contact times), which stays in
+/// the case's stored series.
+///
+/// [`Summary`]: ricochet_solver::metrics::Summary
+impl From<&ricochet_solver::metrics::Summary> for Metrics {
+    fn from(s: &ricochet_solver::metrics::Summary) -> Self {
+        Metrics {
+            outcome: s.outcome,
+            energy_ratio: Some(s.energy_ratio),
+            collision_time: Some(s.collision_time),
+            collision_time_censored: s.collision_time_censored,
+            deformation_time: s.deformation_time,
+            exit_speed: Some(s.exit_speed),
+            exit_angle: Some(s.exit_angle),
+            max_aspect_ratio: Some(s.max_aspect_ratio),
+        }
     }
 }
 

@@ -222,7 +222,7 @@ pub fn build(
         let j = v0.iter().position(|&v| v == c.v0).expect("v0 is an axis value");
         let value = match (&c.metrics, metric) {
             (None, _) => Value::Null,
-            (Some(m), Metric::Outcome) => Value::from(m.outcome.as_str()),
+            (Some(m), Metric::Outcome) => Value::from(m.outcome.name()),
             (Some(m), other) => m.value(other.as_str()).map_or(Value::Null, Value::from),
         };
         let censored = metric == Metric::CollisionTime
@@ -457,7 +457,7 @@ pub fn to_svg(map: &PhaseMap) -> String {
                 tip.push_str("; still in contact when the run ended: t_c is a lower bound");
             }
             if let Some(r) = cell.reference_outcome {
-                tip.push_str(&format!("; reference outcome {}", r.as_str()));
+                tip.push_str(&format!("; reference outcome {}", r.name()));
             }
             let _ = write!(
                 s,
@@ -589,7 +589,7 @@ pub fn to_csv(map: &PhaseMap) -> String {
                 c.state.as_str().to_owned(),
                 value,
                 c.censored.to_string(),
-                c.reference_outcome.map(|o| o.as_str().to_owned()).unwrap_or_default(),
+                c.reference_outcome.map(|o| o.name().to_owned()).unwrap_or_default(),
                 c.agrees_with_reference.map(|a| a.to_string()).unwrap_or_default(),
             ]);
         }

@@ -15,7 +15,7 @@ use ricochet_solver::scenario::{ModelKind, SOLVER_VERSION, Scenario, ScenarioErr
 use serde_json::{Map, Value, json};
 
 use crate::model::{
-    CancelFlag, CaseOutput, CaseRunner, FieldError, Metrics, Model, ModelRegistry, Outcome, ResolvedCase, RunError,
+    CancelFlag, CaseOutput, CaseRunner, FieldError, Metrics, Model, ModelRegistry, ResolvedCase, RunError,
 };
 
 /// The scenario keys a case sets; a sweep's `scenario` may not set them.
@@ -139,18 +139,7 @@ impl CaseRunner for SolverModel {
             SolverRunError::Cancelled { .. } => RunError::Cancelled,
             other => RunError::permanent(other.to_string()),
         })?;
-        let s = &report.summary;
-        let outcome = Outcome::parse(s.outcome.name()).expect("the solver's outcomes are ours");
-        let metrics = Metrics {
-            outcome,
-            energy_ratio: Some(s.energy_ratio),
-            collision_time: Some(s.collision_time),
-            collision_time_censored: s.collision_time_censored,
-            deformation_time: s.deformation_time,
-            exit_speed: Some(s.exit_speed),
-            exit_angle: Some(s.exit_angle),
-            max_aspect_ratio: Some(s.max_aspect_ratio),
-        };
+        let metrics = Metrics::from(&report.summary);
         let mut series = serde_json::to_value(&report.series)
             .map_err(|e| RunError::permanent(format!("the time series does not serialise: {e}")))?;
         let thinned = thin_series(&mut series, MAX_STORED_SAMPLES);

@@ -1015,18 +1015,12 @@ mod sweep_files {
         )
         .unwrap();
         let got: Vec<(f64, f64)> = t7.cases.iter().map(|c| (c.case.beta, c.case.v0)).collect();
-        let want = [
-            (20.0, 16.83),
-            (20.0, 20.70),
-            (20.0, 28.20),
-            (30.0, 12.70),
-            (30.0, 20.70),
-            (30.0, 38.90),
-            (40.0, 14.28),
-            (40.0, 16.20),
-            (40.0, 35.70),
-        ];
+        let table = ricochet_solver::validation::table7::TABLE7;
+        let want: Vec<(f64, f64)> = table.iter().map(|c| (c.beta, c.v0)).collect();
         assert_eq!(got, want);
+        let references: Vec<Option<Outcome>> = t7.cases.iter().map(|c| c.reference.as_ref().map(|r| r.outcome)).collect();
+        let paper: Vec<Option<Outcome>> = table.iter().map(|c| Some(c.outcome)).collect();
+        assert_eq!(references, paper, "the sweep file's reference outcomes are the paper's");
         assert!(
             t7.cases
                 .iter()

@@ -148,18 +148,8 @@ fn main() {
     println!("{HEADER}");
     match f.part.as_str() {
         "table7" => {
-            let cases = [
-                ("V_L 20", 16.83, 20.0, "transitional"),
-                ("V_M 20", 20.70, 20.0, "skip"),
-                ("V_H 20", 28.20, 20.0, "skip"),
-                ("V_L 30", 12.70, 30.0, "sink"),
-                ("V_M 30", 20.70, 30.0, "transitional"),
-                ("V_H 30", 38.90, 30.0, "skip"),
-                ("V_L 40", 14.28, 40.0, "sink"),
-                ("V_M 40", 16.20, 40.0, "sink"),
-                ("V_H 40", 35.70, 40.0, "transitional"),
-            ];
-            for (name, v0, beta, expected) in cases {
+            for c in ricochet_solver::validation::table7::TABLE7 {
+                let (name, v0, beta, expected) = (c.name, c.v0, c.beta, c.outcome.name());
                 let s = scenario(&f, v0, beta, f.mesh);
                 if s.water.sound_speed < 10.0 * v0 {
                     println!("| {name} | skipped: sound speed below 10 V0 |");

@@ -8,18 +8,8 @@ use rayon::prelude::*;
 use ricochet_solver::rom::{RomClosure, run_with_closure};
 use ricochet_solver::run::RunControl;
 use ricochet_solver::scenario::{ModelKind, Scenario};
+use ricochet_solver::validation::table7::TABLE7;
 
-const TABLE7: [(f64, f64); 9] = [
-    (16.83, 20.0),
-    (20.7, 20.0),
-    (28.2, 20.0),
-    (12.7, 30.0),
-    (20.7, 30.0),
-    (38.9, 30.0),
-    (14.28, 40.0),
-    (16.2, 40.0),
-    (35.7, 40.0),
-];
 
 fn scenario(v0: f64, beta: f64, modulus_factor: f64) -> Scenario {
     let mut s = Scenario {
@@ -64,7 +54,7 @@ fn main() {
     let _ = throughput(&[scenario(20.0, 20.0, 1.0)], &closure);
 
     let table7: Vec<Scenario> = (0..50)
-        .flat_map(|_| TABLE7.iter().map(|&(v, b)| scenario(v, b, 1.0)))
+        .flat_map(|_| TABLE7.iter().map(|c| scenario(c.v0, c.beta, 1.0)))
         .collect();
     let (rate, wall_rate, steps) = throughput(&table7, &closure);
     println!(

@@ -72,11 +72,12 @@ pub const PATH_ANGLE_TOLERANCE: f64 = 5.0;
 /// Gravity (m/s^2) assumed by [`settled_outcome`], which is not told the scenario's.
 pub const STANDARD_GRAVITY: f64 = 9.81;
 
-/// Skip outcome.
+/// How an impact ends (docs/model/design.md section 5).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(rename_all = "lowercase")]
 pub enum Outcome {
-    /// Lost contact and rising clear of the surface.
+    /// The sphere loses contact and rises clear of the surface, moving up.
     Skip,
     /// Still at the surface, moving mostly horizontally.
     Transitional,
@@ -85,7 +86,7 @@ pub enum Outcome {
 }
 
 impl Outcome {
-    /// The name used in files.
+    /// The lower-case name used in files, JSON, SQL and CSV.
     pub fn name(self) -> &'static str {
         match self {
             Self::Skip => "skip",

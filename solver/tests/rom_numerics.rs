@@ -8,18 +8,8 @@ use ricochet_solver::rom::calibrate::{CalibrationCase, simulate_cases};
 use ricochet_solver::rom::{RomClosure, run_with_closure, simulate};
 use ricochet_solver::run::{RunControl, RunError, StopReason, run};
 use ricochet_solver::scenario::{Extension, ModelKind, SOLVER_VERSION, Scenario};
+use ricochet_solver::validation::table7::TABLE7;
 
-const TABLE7: [(f64, f64); 9] = [
-    (16.83, 20.0),
-    (20.7, 20.0),
-    (28.2, 20.0),
-    (12.7, 30.0),
-    (20.7, 30.0),
-    (38.9, 30.0),
-    (14.28, 40.0),
-    (16.2, 40.0),
-    (35.7, 40.0),
-];
 
 fn scenario(v0: f64, beta: f64) -> Scenario {
     let mut s = Scenario {
@@ -43,7 +33,7 @@ fn summary(s: &Scenario, c: &RomClosure) -> Summary {
 #[test]
 fn energy_balance_holds() {
     let closure = RomClosure::default();
-    for (v0, beta) in TABLE7 {
+    for (v0, beta) in TABLE7.map(|c| (c.v0, c.beta)) {
         for ext in [
             None,
             Some(Extension::FastRelaxation { g: 0.3, tau: 2e-4 }),
@@ -241,8 +231,8 @@ fn rigid_limit_and_fluid_resolution() {
 fn thread_count_does_not_change_results() {
     let cases: Vec<CalibrationCase> = TABLE7
         .iter()
-        .map(|&(v0, beta)| {
-            let s = scenario(v0, beta);
+        .map(|c| {
+            let s = scenario(c.v0, c.beta);
             CalibrationCase {
                 summary: summary(&s, &RomClosure::default()),
                 scenario: s,

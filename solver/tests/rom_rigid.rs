@@ -3,6 +3,7 @@ use ricochet_solver::metrics::Outcome;
 use ricochet_solver::rom::{RomClosure, run_with_closure};
 use ricochet_solver::run::RunControl;
 use ricochet_solver::scenario::{ModelKind, Scenario};
+use ricochet_solver::validation::table7::TABLE7;
 
 /// A rigid sphere of specific gravity `sg` at 40 m/s and angle `beta` (deg). The tank is
 /// lengthened to 20 m and the run to 1 s so that slow, long skims end in a settled outcome
@@ -65,17 +66,7 @@ fn critical_angle_follows_equation_1() {
 #[test]
 fn rigid_seed_sphere_does_not_skip_at_table_7() {
     let closure = RomClosure::default();
-    for (v0, beta) in [
-        (16.83, 20.0),
-        (20.7, 20.0),
-        (28.2, 20.0),
-        (12.7, 30.0),
-        (20.7, 30.0),
-        (38.9, 30.0),
-        (14.28, 40.0),
-        (16.2, 40.0),
-        (35.7, 40.0),
-    ] {
+    for (v0, beta) in TABLE7.map(|c| (c.v0, c.beta)) {
         let mut s = Scenario {
             model: ModelKind::Rom,
             ..Default::default()

@@ -3,19 +3,7 @@ use ricochet_solver::metrics::Outcome;
 use ricochet_solver::rom::{RomClosure, run_with_closure};
 use ricochet_solver::run::{RunControl, RunReport};
 use ricochet_solver::scenario::{ModelKind, Scenario};
-
-/// (V0 m/s, beta deg, expected side): +1 skip, 0 the diagonal (transitional), -1 fail.
-const TABLE7: [(f64, f64, i8); 9] = [
-    (16.83, 20.0, 0),
-    (20.7, 20.0, 1),
-    (28.2, 20.0, 1),
-    (12.7, 30.0, -1),
-    (20.7, 30.0, 0),
-    (38.9, 30.0, 1),
-    (14.28, 40.0, -1),
-    (16.2, 40.0, -1),
-    (35.7, 40.0, 0),
-];
+use ricochet_solver::validation::table7::TABLE7;
 
 fn run(v0: f64, beta: f64) -> RunReport {
     let mut s = Scenario {
@@ -36,6 +24,12 @@ fn path_angle_at_observation(r: &RunReport) -> f64 {
     s.vy[i].atan2(s.vx[i]).to_degrees()
 }
 
+/// The side of the diagonal of the paper's outcome: +1 skip, 0 the diagonal (transitional),
+/// -1 fail (sink).
+fn side_of(outcome: Outcome) -> i8 {
+    outcome.ordinal() as i8 - 1
+}
+
 fn expected(side: i8) -> Outcome {
     match side {
         1 => Outcome::Skip,
@@ -50,7 +44,8 @@ fn table() -> Vec<(i8, RunReport, f64)> {
     );
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     let mut reports = Vec::new();
-    for &(v0, beta, side) in &TABLE7 {
+    for c in &TABLE7 {
+        let (v0, beta, side) = (c.v0, c.beta, side_of(c.outcome));
         let r = run(v0, beta);
         let m = &r.summary;
         let angle = path_angle_at_observation(&r);

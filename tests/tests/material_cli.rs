@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use ricochet_e2e::ricochet_bin;
 use serde_json::Value;
 
 fn repo_root() -> PathBuf {
@@ -11,12 +12,9 @@ fn repo_root() -> PathBuf {
 }
 
 /// The `ricochet` binary of this test's profile, built if needed.
-fn ricochet() -> PathBuf {
-    ricochet_e2e::ricochet_bin()
-}
 
 fn run(args: &[&str], cwd: &Path) -> Output {
-    Command::new(ricochet())
+    Command::new(ricochet_bin())
         .args(args)
         .current_dir(cwd)
         .output()

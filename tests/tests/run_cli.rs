@@ -5,11 +5,9 @@
 use std::path::PathBuf;
 use std::process::Command;
 
+use ricochet_e2e::ricochet_bin;
 use serde_json::Value;
 
-fn ricochet() -> PathBuf {
-    ricochet_e2e::ricochet_bin()
-}
 
 /// A coarse impact (12.5 mm meshes, 24 cells and 33 elements across the half sphere's
 /// diameter; sound speed lowered to 300 m/s, 18 V0; 30 ms) runs end to end through
@@ -21,9 +19,10 @@ fn ricochet() -> PathBuf {
 fn coarse_impact_runs_end_to_end_with_json_and_outputs() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
-    let o = Command::new(ricochet())
+    let o = Command::new(ricochet_bin())
         .args(["run", "--v0", "16.83", "--beta", "20", "--mesh-size", "0.0125"])
-        .args(["--sound-speed", "300", "--duration", "0.03", "--json", "--output"])
+        .args(["--sound-speed", "300", "--duration", "0.03", "--json", "--movie"])
+        .args(["--movie-interval", "0.005", "--output"])
         .arg(&out)
         .output()
         .unwrap();
@@ -78,6 +77,53 @@ fn coarse_impact_runs_end_to_end_with_json_and_outputs() {
     assert!(series.lines().count() > 20, "{} rows", series.lines().count());
     let png = std::fs::read(out.join(names.iter().find(|n| n.ends_with(".png")).unwrap())).unwrap();
     assert_eq!(&png[1..4], b"PNG");
+    // The movie: a frame every 5 ms of the run, all of one size.
+    let end = v["final_time"].as_f64().unwrap();
+    let mut decoder = gif::DecodeOptions::new()
+        .read_info(std::fs::File::open(out.join("impact.gif")).unwrap())
+        .unwrap();
+    let size = (decoder.width(), decoder.height());
+    assert!(size.0 > 600 && size.1 > 300, "{size:?}");
+    let mut frames = 0;
+    while let Some(f) = decoder.read_next_frame().unwrap() {
+        assert_eq!((f.width, f.height), size);
+        frames += 1;
+    }
+    assert_eq!(frames, 1 + (end / 0.005 + 1e-6).floor() as usize, "frames over {end} s");
+    let files = v["files"].as_array().unwrap();
+    assert!(files.iter().any(|f| f.as_str().unwrap().ends_with("impact.gif")), "{files:?}");
+    let svg = std::fs::read_to_string(out.join("trajectory.svg")).unwrap();
+    for label in ["time (ms)", "height above the surface (mm)", "path angle", "energy ratio"] {
+        assert!(svg.contains(label), "trajectory.svg lacks `{label}`");
+    }
+}
+
+/// A ROM run writes its summary, series and trajectory plot; `--movie` is refused for the
+/// ROM (no water to draw) and without `--output`, naming what is missing.
+#[test]
+fn rom_run_plots_its_trajectory_and_movie_needs_the_cel() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rom");
+    let o = Command::new(ricochet_bin())
+        .args(["run", "--model", "rom", "--v0", "20.7", "--beta", "20", "--output"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "stderr: {}", String::from_utf8_lossy(&o.stderr));
+    let svg = std::fs::read_to_string(out.join("trajectory.svg")).unwrap();
+    for label in ["ROM: V0 = 20.7 m/s", "time (ms)", "centre height", "kinetic", "strain"] {
+        assert!(svg.contains(label), "trajectory.svg lacks `{label}`");
+    }
+    for (args, needs) in [
+        (vec!["--model", "rom", "--movie", "--output", "x"], "CEL"),
+        (vec!["--movie"], "--output"),
+        (vec!["--movie", "--movie-interval", "0", "--output", "x"], "--movie-interval"),
+    ] {
+        let o = Command::new(ricochet_bin()).arg("run").args(&args).current_dir(dir.path()).output().unwrap();
+        assert!(!o.status.success(), "{args:?} was accepted");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(needs), "{args:?}: `{err}` does not name {needs}");
+    }
 }
 
 /// Bad input is rejected before anything runs, and the message names the field.
@@ -90,7 +136,7 @@ fn bad_flags_are_rejected_naming_the_field() {
         (&["--friction", "sticky"], "--friction"),
     ];
     for (args, field) in cases {
-        let o = Command::new(ricochet())
+        let o = Command::new(ricochet_bin())
             .arg("run")
             .args(args)
             .arg("--json")

@@ -53,7 +53,7 @@ async fn submitted_sweep_completes_and_phase_maps_match_direct_runs() {
                     let case: ResolvedCase = serde_json::from_value(detail.input).unwrap();
                     let direct = models.run(&case, &CancelFlag::new()).unwrap().metrics;
                     let expected = match metric {
-                        "outcome" => json!(direct.outcome.as_str()),
+                        "outcome" => json!(direct.outcome.name()),
                         m => direct.value(m).map_or(Value::Null, |v| json!(v)),
                     };
                     assert_eq!(cell["value"], expected, "{metric} at {stiffness}, beta {i}, v0 {j}");

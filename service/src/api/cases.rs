@@ -79,7 +79,7 @@ fn csv_rows(cases: &[CaseRow], header: bool) -> String {
             c.rigid.to_string(),
             c.attempt.to_string(),
             c.reused.to_string(),
-            m.map(|m| m.outcome.as_str().to_owned()).unwrap_or_default(),
+            m.map(|m| m.outcome.name().to_owned()).unwrap_or_default(),
             opt(m.and_then(|m| m.energy_ratio)),
             opt(m.and_then(|m| m.collision_time)),
             m.map(|m| m.collision_time_censored.to_string()).unwrap_or_default(),
@@ -89,7 +89,7 @@ fn csv_rows(cases: &[CaseRow], header: bool) -> String {
             opt(m.and_then(|m| m.max_aspect_ratio)),
             opt(c.wall_time),
             c.error.clone().unwrap_or_default(),
-            c.reference_outcome.map(|o| o.as_str().to_owned()).unwrap_or_default(),
+            c.reference_outcome.map(|o| o.name().to_owned()).unwrap_or_default(),
             c.reference_source.clone().unwrap_or_default(),
             c.agrees_with_reference.map(|a| a.to_string()).unwrap_or_default(),
         ]);

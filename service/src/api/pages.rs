@@ -278,7 +278,7 @@ pub async fn sweep_page<S: Store>(
             c.beta,
             stiffness_label(c.shear_modulus, c.rigid),
             c.state.as_str(),
-            m.map(|m| m.outcome.as_str()).unwrap_or(""),
+            m.map(|m| m.outcome.name()).unwrap_or(""),
             reference,
             f(m.and_then(|m| m.energy_ratio), 1.0),
             if censored {

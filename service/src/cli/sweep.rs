@@ -211,7 +211,7 @@ fn print_table(cases: &[CaseRow]) {
                 Some(false) => "DIFFERS",
                 None => "",
             };
-            format!("{:<12} {mark:<7} ", c.reference_outcome.map_or("-", |o| o.as_str()))
+            format!("{:<12} {mark:<7} ", c.reference_outcome.map_or("-", |o| o.name()))
         } else {
             String::new()
         };
@@ -224,7 +224,7 @@ fn print_table(cases: &[CaseRow]) {
             c.beta,
             stiffness_label(c.shear_modulus, c.rigid),
             c.state.as_str(),
-            m.map_or("-", |m| m.outcome.as_str()),
+            m.map_or("-", |m| m.outcome.name()),
             reference,
             f(m.and_then(|m| m.energy_ratio), 1.0, 8),
             if censored { ">=" } else { "  " },

@@ -379,7 +379,7 @@ impl Store for PostgresStore {
             betas.push(c.case.beta);
             moduli.push(if c.case.rigid { None } else { c.case.shear_modulus });
             rigids.push(c.case.rigid);
-            ref_outcomes.push(c.reference.as_ref().map(|r| r.outcome.as_str()));
+            ref_outcomes.push(c.reference.as_ref().map(|r| r.outcome.name()));
             ref_sources.push(c.reference.as_ref().map(|r| r.source.as_str()));
         }
         let reused: i64 = sqlx::query_scalar(
@@ -528,7 +528,7 @@ impl Store for PostgresStore {
         )
         .bind(&hash)
         .bind(&output.solver_version)
-        .bind(m.outcome.as_str())
+        .bind(m.outcome.name())
         .bind(m.energy_ratio)
         .bind(m.collision_time)
         .bind(m.collision_time_censored)

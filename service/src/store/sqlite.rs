@@ -293,7 +293,7 @@ impl Store for SqliteStore {
             .bind(result)
             .bind(result.is_some())
             .bind(result.map(|_| now))
-            .bind(c.reference.as_ref().map(|r| r.outcome.as_str()))
+            .bind(c.reference.as_ref().map(|r| r.outcome.name()))
             .bind(c.reference.as_ref().map(|r| r.source.as_str()))
             .execute(&mut *tx)
             .await?;
@@ -418,7 +418,7 @@ impl Store for SqliteStore {
         )
         .bind(&hash)
         .bind(&output.solver_version)
-        .bind(m.outcome.as_str())
+        .bind(m.outcome.name())
         .bind(m.energy_ratio)
         .bind(m.collision_time)
         .bind(m.collision_time_censored)

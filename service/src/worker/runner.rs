@@ -146,7 +146,7 @@ pub async fn run_claim<S: Store>(
             match store.complete(&lease, &output, now).await {
                 Ok(()) => {
                     tracing::info!(
-                        outcome = output.metrics.outcome.as_str(),
+                        outcome = output.metrics.outcome.name(),
                         wall_time = output.wall_time,
                         "completed"
                     );

@@ -26,7 +26,6 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use super::{CelReport, CelSimulation, diagnostics_csv};
-use crate::fem::LagrangianBody;
 use crate::output::paraview::{Collection, write_sphere_vtu};
 use crate::output::raster::GifMovie;
 use crate::output::slice::{SliceStyle, slice_picture};

@@ -7,10 +7,12 @@
 //! * [`slam`]: a rigid sphere driven into still water at constant speed (slamming coefficient).
 //! * [`float`]: a rigid sphere floating at its Archimedes draft, and held at imposed drafts.
 //! * [`dam_break`]: collapse of a water column against Martin & Moyce.
+//! * [`table7`]: the seed paper's nine impacts (Table 7) with the outcomes it reports.
 pub mod dam_break;
 pub mod float;
 pub mod reference;
 pub mod slam;
+pub mod table7;
 
 use crate::run::RunError;
 

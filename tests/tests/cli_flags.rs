@@ -1,11 +1,13 @@
-//! The `ricochet` binary answers `--help` with every subcommand. (Also the reason cargo
-//! builds `target/<profile>/ricochet` whenever this package's tests are built, which the
-//! end-to-end tests in `tests/` run as real processes.)
+//! The `ricochet` binary answers `--help` with every subcommand, and refuses bad database
+//! URLs and worker flags by name. The binary: [`ricochet_e2e::ricochet_bin`], as in every
+//! end-to-end test.
 use std::process::Command;
+
+use ricochet_e2e::ricochet_bin;
 
 #[test]
 fn help_lists_the_subcommands() {
-    let out = Command::new(env!("CARGO_BIN_EXE_ricochet"))
+    let out = Command::new(ricochet_bin())
         .arg("--help")
         .output()
         .unwrap();
@@ -42,7 +44,7 @@ fn bad_database_urls_and_worker_flags_are_refused_by_name() {
         ),
     ];
     for (args, wanted) in cases {
-        let out = Command::new(env!("CARGO_BIN_EXE_ricochet"))
+        let out = Command::new(ricochet_bin())
             .args(&args)
             .env("RUST_LOG", "off")
             .output()
