@@ -7,6 +7,7 @@
 //!
 //! The physics is reached through the [`model::CaseRunner`] trait; [`synthetic`] is the
 //! closed-form test model, [`solver_model`] the solver's models.
+#![warn(missing_docs)]
 
 pub mod admission;
 pub mod api;
@@ -16,6 +17,7 @@ pub mod model;
 pub mod phase_map;
 pub mod queue_forward;
 pub mod solver_model;
+mod standard_models;
 pub mod store;
 pub mod sweep;
 pub mod synthetic;

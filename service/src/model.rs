@@ -312,14 +312,6 @@ impl ModelRegistry {
         ModelRegistry::default()
     }
 
-    /// Every model of this build: the synthetic test model and the solver's models.
-    pub fn standard() -> ModelRegistry {
-        let mut r = ModelRegistry::empty();
-        r.register(Arc::new(crate::synthetic::SyntheticModel));
-        crate::solver_model::register(&mut r);
-        r
-    }
-
     /// Adds (or replaces) a model.
     pub fn register(&mut self, model: Arc<dyn Model>) {
         self.models.insert(model.name(), model);

@@ -5,6 +5,7 @@
 //! in +x and z = 0 is the symmetry plane of the half model (see `docs/model/design.md`).
 //!
 //! No async and no database here: the service crate drives this one.
+#![warn(missing_docs)]
 
 pub mod calibration;
 pub mod cel;
@@ -19,6 +20,7 @@ pub mod metrics;
 pub mod output;
 pub mod rom;
 pub mod run;
+pub mod run_types;
 pub mod scenario;
 pub mod throw;
 pub mod validation;

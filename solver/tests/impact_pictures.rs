@@ -49,7 +49,7 @@ fn slice_shows_water_void_and_the_sphere_at_scale() {
     let s = coarse();
     let sim = CelSimulation::from_scenario(&s).unwrap();
     let style = SliceStyle::for_scenario(&s, SLICE_PLOT_WIDTH);
-    let img = slice_picture(&sim, &style);
+    let img = slice_picture(&sim.slice_scene(), &style);
     assert_eq!((img.width, img.height), style.size());
     let r = s.sphere.radius;
     let xc = {

@@ -20,13 +20,7 @@ const CONDITIONS: [(f64, f64); 8] = [
 ];
 
 fn scenario(v0: f64, beta: f64) -> Scenario {
-    let mut s = Scenario {
-        model: ModelKind::Cel,
-        ..Default::default()
-    };
-    s.impact.v0 = v0;
-    s.impact.beta = beta;
-    s
+    Scenario::impact_at(ModelKind::Cel, v0, beta)
 }
 
 /// The closure that makes the targets: every coefficient stated, so the test does not move

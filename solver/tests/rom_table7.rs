@@ -6,12 +6,7 @@ use ricochet_solver::scenario::{ModelKind, Scenario};
 use ricochet_solver::validation::table7::TABLE7;
 
 fn run(v0: f64, beta: f64) -> RunReport {
-    let mut s = Scenario {
-        model: ModelKind::Rom,
-        ..Default::default()
-    };
-    s.impact.v0 = v0;
-    s.impact.beta = beta;
+    let s = Scenario::impact_at(ModelKind::Rom, v0, beta);
     run_with_closure(&s, &RomClosure::default(), &RunControl::default()).unwrap()
 }
 

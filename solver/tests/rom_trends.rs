@@ -6,12 +6,7 @@ use ricochet_solver::run::RunControl;
 use ricochet_solver::scenario::{ModelKind, Scenario};
 
 fn scenario(v0: f64, beta: f64, modulus_factor: f64) -> Scenario {
-    let mut s = Scenario {
-        model: ModelKind::Rom,
-        ..Default::default()
-    };
-    s.impact.v0 = v0;
-    s.impact.beta = beta;
+    let mut s = Scenario::impact_at(ModelKind::Rom, v0, beta);
     s.sphere.shear_modulus *= modulus_factor;
     s
 }

@@ -4,6 +4,7 @@
 //!
 //! The process tests run `target/<profile>/ricochet`, built (or found fresh) by
 //! [`ricochet_bin`].
+#![warn(missing_docs)]
 use std::collections::HashMap;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};

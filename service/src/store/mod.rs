@@ -30,8 +30,10 @@ use crate::sweep::ValidatedSweep;
 pub mod any;
 pub mod postgres;
 mod rows;
+#[cfg(any(test, feature = "test-support"))]
 pub mod scratch_schema;
 pub mod sqlite;
+#[cfg(any(test, feature = "test-support"))]
 pub mod suite;
 
 pub use any::AnyStore;

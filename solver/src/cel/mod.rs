@@ -47,7 +47,7 @@ use crate::coupling::{Coupling, CutCellCoupling};
 use crate::fem::{Body, LagrangianBody};
 use crate::fluid::Fluid;
 use crate::metrics::{Sample, Summary, TimeSeries, settled_outcome_for};
-use crate::run::{Progress, RunControl, RunError, RunReport, StopReason};
+use crate::run_types::{Progress, RunControl, RunError, RunReport, StopReason};
 use crate::scenario::{ModelKind, SOLVER_VERSION, Scenario};
 
 pub use setup::{CelModel, build};

@@ -28,8 +28,8 @@ use std::path::{Path, PathBuf};
 use super::{CelReport, CelSimulation, diagnostics_csv};
 use crate::output::paraview::{Collection, write_sphere_vtu};
 use crate::output::raster::GifMovie;
-use crate::output::slice::{SliceStyle, slice_picture};
-use crate::run::RunError;
+use crate::output::slice::{SliceScene, SliceStyle, slice_picture};
+use crate::run_types::RunError;
 use crate::scenario::Scenario;
 
 fn io_err(path: &Path, e: impl std::fmt::Display) -> RunError {
@@ -143,7 +143,7 @@ impl SnapshotWriter {
             return Ok(());
         }
         m.gif
-            .push(&slice_picture(sim, &m.style))
+            .push(&slice_picture(&sim.slice_scene(), &m.style))
             .map_err(|e| io_err(&m.path, e))?;
         while m.next <= sim.time() * (1.0 + 1e-9) {
             m.next += m.interval;
@@ -212,6 +212,18 @@ impl SnapshotWriter {
     }
 }
 
+impl CelSimulation {
+    /// The water and the sphere now, for [`slice_picture`].
+    pub fn slice_scene(&self) -> SliceScene<'_> {
+        SliceScene {
+            water: self.water(),
+            body: self.body(),
+            radius: self.radius(),
+            time: self.time(),
+        }
+    }
+}
+
 /// The summary of a CEL run as JSON (everything but the series).
 pub fn summary_value(r: &CelReport) -> serde_json::Value {
     let rep = &r.report;
@@ -238,6 +250,6 @@ pub fn write_slice_png(sim: &CelSimulation, path: &Path) -> std::io::Result<()> 
 /// Writes the z = 0 slice of `sim` now as a PNG in `style`.
 pub fn write_slice_png_styled(sim: &CelSimulation, style: &SliceStyle, path: &Path) -> std::io::Result<()> {
     let mut w = BufWriter::new(File::create(path)?);
-    slice_picture(sim, style).write_png(&mut w)?;
+    slice_picture(&sim.slice_scene(), style).write_png(&mut w)?;
     w.flush()
 }

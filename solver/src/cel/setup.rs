@@ -17,7 +17,7 @@
 use crate::coupling::{Coupling, CouplingParams, CutCellCoupling};
 use crate::fem::{Body, FemError, LagrangianBody, RigidBody, RigidOptions, Solid, SolidOptions, WATER_DENSITY};
 use crate::fluid::{self, Fluid, FluidConfig, SoundSpeed, WaterProperties};
-use crate::run::RunError;
+use crate::run_types::RunError;
 use crate::scenario::{BoundaryKind, CouplingKind, Scenario, ScenarioError};
 
 /// The coupled model of a scenario, at t = 0.

@@ -115,8 +115,8 @@ pub struct CouplingParams {
 
 impl CouplingParams {
     /// Stencil offset of the default (split) scheme: a quarter of a cell inside the surface
-    /// (module docs, "Stencil offset").
-    pub const DEFAULT_SAMPLE_OFFSET: f64 = -0.25;
+    /// (module docs, "Stencil offset"); the scenario's default.
+    pub const DEFAULT_SAMPLE_OFFSET: f64 = CouplingSpec::DEFAULT_SAMPLE_OFFSET;
     /// Stencil offset of the single-spring scheme (a tenth of a cell inside the surface).
     pub const SINGLE_SPRING_SAMPLE_OFFSET: f64 = -0.1;
 

@@ -93,11 +93,11 @@ pub mod error;
 pub mod grid;
 mod init;
 pub mod ledger;
-pub mod momentum;
+pub(crate) mod momentum;
 mod output;
-pub mod state;
-pub mod transport;
-pub mod vof;
+pub(crate) mod state;
+pub(crate) mod transport;
+pub(crate) mod vof;
 
 pub use boundary::{Boundaries, BoundaryKind};
 pub use config::{FluidConfig, PHYSICAL_SOUND_SPEED, SoundSpeed, Transport, WaterProperties};

@@ -10,8 +10,8 @@
 //! scale ([`SliceStyle::size`]) and the pictures make an animation
 //! ([`crate::output::raster::GifMovie`]).
 use super::raster::{self, BLACK, Canvas, DARK_GREY, OUTSIDE, RIGID, WHITE, char_width};
-use crate::cel::CelSimulation;
 use crate::fem::{Body, LagrangianBody};
+use crate::fluid::Fluid;
 use crate::mesh::HEX_FACES;
 use crate::scenario::Scenario;
 
@@ -133,15 +133,28 @@ fn plane_faces(body: &Body) -> Vec<(usize, [usize; 4])> {
     out
 }
 
-/// Draws the z = 0 slice of `sim` now (module docs).
-pub fn slice_picture(sim: &CelSimulation, style: &SliceStyle) -> Canvas {
+/// What a slice shows: the water and the sphere of a CEL simulation at one time.
+#[derive(Debug, Clone, Copy)]
+pub struct SliceScene<'a> {
+    /// The water.
+    pub water: &'a Fluid,
+    /// The sphere (the half model).
+    pub body: &'a Body,
+    /// Radius of the undeformed sphere (m): the view's unit.
+    pub radius: f64,
+    /// Simulated time (s), for the time stamp.
+    pub time: f64,
+}
+
+/// Draws the z = 0 slice of `scene` (module docs).
+pub fn slice_picture(scene: &SliceScene<'_>, style: &SliceStyle) -> Canvas {
     let (width, height) = style.size();
     let (pw, ph) = (style.plot_width, style.plot_height());
     let mut img = Canvas::new(width, height, WHITE);
-    let water = sim.water();
+    let water = scene.water;
     let g = *water.grid();
-    let r = sim.radius();
-    let centre = sim.body().metrics().centre_of_mass;
+    let r = scene.radius;
+    let centre = scene.body.metrics().centre_of_mass;
     // The view (m) and the pixel scale.
     let (x0, x1) = (centre[0] - VIEW[0] * r, centre[0] + VIEW[1] * r);
     let (y0, y1) = (-VIEW[2] * r, VIEW[3] * r);
@@ -167,7 +180,7 @@ pub fn slice_picture(sim: &CelSimulation, style: &SliceStyle) -> Canvas {
     }
 
     // The sphere's section, coloured by the strain energy density, and its outline.
-    let body = sim.body();
+    let body = scene.body;
     let pos = body.positions();
     let rigid = matches!(body, Body::Rigid(_));
     let sed = strain_energy_density(body);
@@ -234,7 +247,7 @@ pub fn slice_picture(sim: &CelSimulation, style: &SliceStyle) -> Canvas {
     img.text_up(8, t + ph as i64 / 2 + cw * name.len() as i64 / 2, name, TEXT, BLACK);
 
     // Time stamp and title.
-    let stamp = format!("t = {:.2} ms", sim.time() * 1e3);
+    let stamp = format!("t = {:.2} ms", scene.time * 1e3);
     let w = img.text(l, 14, &stamp, TEXT, BLACK);
     img.text(l + w as i64 + 2 * cw, 14, &style.title, TEXT, DARK_GREY);
 

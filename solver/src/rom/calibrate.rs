@@ -29,8 +29,8 @@ use serde::{Deserialize, Serialize};
 
 use super::{RomClosure, run_with_closure};
 use crate::metrics::Summary;
-use crate::run::{RunControl, RunError, RunReport};
-use crate::scenario::Scenario;
+use crate::run_types::{RunControl, RunError, RunReport};
+use crate::scenario::{ModelKind, Scenario};
 
 /// One CEL result: the scenario it ran and its metrics. A [`crate::run::RunReport`] in JSON
 /// reads as one too (its other fields are ignored).
@@ -173,8 +173,8 @@ pub fn simulate_cases(cases: &[CalibrationCase], closure: &RomClosure) -> Result
         .collect()
 }
 
-/// Runs the targets of a calibration: each scenario with the model it names
-/// ([`crate::run::run`]: a CEL sweep's cases), or, with `rom_closure`, with the ROM at that
+/// Runs the targets of a calibration: each scenario with the model it names (as
+/// [`crate::run::run`] does: a CEL sweep's cases), or, with `rom_closure`, with the ROM at that
 /// closure (a synthetic target with known coefficients, to check that a fit recovers them).
 /// The cases run in parallel; `on_done(index, result)` is called as each one finishes. One
 /// result per scenario, in order: a failed case does not lose the others (CEL runs are
@@ -194,7 +194,10 @@ where
         .map(|(i, s)| {
             let result = match rom_closure {
                 Some(c) => run_with_closure(s, c, control),
-                None => crate::run::run(s, control),
+                None => match s.model {
+                    ModelKind::Rom => super::run(s, control),
+                    ModelKind::Cel => crate::cel::run(s, control),
+                },
             };
             on_done(i, &result);
             result

@@ -59,7 +59,7 @@ use hydrodynamics::contact_margin;
 use integrator::{Stepper, locate_zero};
 
 use crate::metrics::{Outcome, Sample, Summary, TimeSeries, settled_outcome_for};
-use crate::run::{Progress, RunControl, RunError, RunReport, StopReason};
+use crate::run_types::{Progress, RunControl, RunError, RunReport, StopReason};
 use crate::scenario::{ModelKind, SOLVER_VERSION, Scenario};
 
 /// Largest number of events handled inside one step (a guard; real steps have at most two).

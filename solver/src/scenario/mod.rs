@@ -437,6 +437,13 @@ pub struct CouplingSpec {
     pub split_stencil: bool,
 }
 
+impl CouplingSpec {
+    /// Stencil offset of the default (split) scheme, in cells along the outward normal: a
+    /// quarter of a cell inside the surface ([`crate::coupling`] module docs, "Stencil
+    /// offset").
+    pub const DEFAULT_SAMPLE_OFFSET: f64 = -0.25;
+}
+
 impl Default for CouplingSpec {
     fn default() -> Self {
         Self {
@@ -447,7 +454,7 @@ impl Default for CouplingSpec {
             points_per_edge: 2,
             wet_on: 0.35,
             wet_off: 0.1,
-            sample_offset: crate::coupling::CouplingParams::DEFAULT_SAMPLE_OFFSET,
+            sample_offset: Self::DEFAULT_SAMPLE_OFFSET,
             split_stencil: true,
         }
     }
@@ -527,6 +534,18 @@ impl Default for Scenario {
 }
 
 impl Scenario {
+    /// The default scenario (the seed case) run with `model` at impact speed `v0` (m/s) and
+    /// angle `beta` below the horizontal (deg).
+    pub fn impact_at(model: ModelKind, v0: f64, beta: f64) -> Self {
+        let mut s = Self {
+            model,
+            ..Self::default()
+        };
+        s.impact.v0 = v0;
+        s.impact.beta = beta;
+        s
+    }
+
     /// Parses TOML; unknown fields and type errors name the field.
     pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
         let mut s: Self = toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
