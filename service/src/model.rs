@@ -95,7 +95,10 @@ impl Metrics {
 
     /// The numeric metric of that name, if it is one and defined.
     pub fn value(&self, name: &str) -> Option<f64> {
-        self.numeric().into_iter().find(|(n, _)| *n == name).and_then(|(_, v)| v)
+        self.numeric()
+            .into_iter()
+            .find(|(n, _)| *n == name)
+            .and_then(|(_, v)| v)
     }
 
     /// The name of the first non-finite metric, if any: a run that produced NaN is

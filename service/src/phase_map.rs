@@ -331,8 +331,8 @@ fn reference_note(cell: &PhaseCell) -> Option<String> {
     let r = cell.reference_outcome?;
     Some(match cell.agrees_with_reference {
         Some(true) => "✓ reference".to_owned(),
-        Some(false) => format!("✗ ref: {}", r.as_str()),
-        None => format!("ref: {}", r.as_str()),
+        Some(false) => format!("✗ ref: {}", r.name()),
+        None => format!("ref: {}", r.name()),
     })
 }
 

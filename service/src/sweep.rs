@@ -1018,7 +1018,11 @@ mod sweep_files {
         let table = ricochet_solver::validation::table7::TABLE7;
         let want: Vec<(f64, f64)> = table.iter().map(|c| (c.beta, c.v0)).collect();
         assert_eq!(got, want);
-        let references: Vec<Option<Outcome>> = t7.cases.iter().map(|c| c.reference.as_ref().map(|r| r.outcome)).collect();
+        let references: Vec<Option<Outcome>> = t7
+            .cases
+            .iter()
+            .map(|c| c.reference.as_ref().map(|r| r.outcome))
+            .collect();
         let paper: Vec<Option<Outcome>> = table.iter().map(|c| Some(c.outcome)).collect();
         assert_eq!(references, paper, "the sweep file's reference outcomes are the paper's");
         assert!(

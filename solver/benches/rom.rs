@@ -10,7 +10,6 @@ use ricochet_solver::run::RunControl;
 use ricochet_solver::scenario::{ModelKind, Scenario};
 use ricochet_solver::validation::table7::TABLE7;
 
-
 fn scenario(v0: f64, beta: f64, modulus_factor: f64) -> Scenario {
     let mut s = Scenario::impact_at(ModelKind::Rom, v0, beta);
     s.sphere.shear_modulus *= modulus_factor;

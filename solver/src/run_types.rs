@@ -146,4 +146,3 @@ pub enum RunError {
         message: String,
     },
 }
-

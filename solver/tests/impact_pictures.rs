@@ -71,14 +71,23 @@ fn slice_shows_water_void_and_the_sphere_at_scale() {
     let scale = style.plot_width as f64 / (10.0 * r);
     let disc = std::f64::consts::PI * (r * scale).powi(2);
     let area = (section + outline / 2) as f64;
-    assert!((area / disc - 1.0).abs() < 0.08, "section {area} px against a disc of {disc} px");
+    assert!(
+        (area / disc - 1.0).abs() < 0.08,
+        "section {area} px against a disc of {disc} px"
+    );
     assert!(img.pixels.iter().all(|&p| p < MAP_BASE + MAP_LEVELS));
     // Ink in the margins: time stamp and title, tick labels, axis names, legend.
     let (w, h) = style.size();
     let right = 112 + style.plot_width;
     assert!(inked(&img, 112..w, 0..40) > 200, "time stamp and title");
-    assert!(inked(&img, 112..right, 44 + style.plot_height() + 2..h) > 200, "x ticks and name");
-    assert!(inked(&img, 0..110, 44..44 + style.plot_height()) > 200, "y ticks and name");
+    assert!(
+        inked(&img, 112..right, 44 + style.plot_height() + 2..h) > 200,
+        "x ticks and name"
+    );
+    assert!(
+        inked(&img, 0..110, 44..44 + style.plot_height()) > 200,
+        "y ticks and name"
+    );
     assert!(inked(&img, right + 2..w, 44..h) > 400, "legend");
     assert_eq!(img.get(w - 1, h - 1), WHITE);
 }
@@ -119,16 +128,17 @@ fn run_writes_slice_pngs_a_movie_and_the_trajectory_plot() {
         assert!(band.iter().filter(|&&p| p == BLACK).count() > 200);
         stamps.push(band[..w * 40].to_vec());
     }
-    assert_ne!(stamps[0], stamps[1], "the time stamps of t = 0 and t = 6 ms are the same picture");
+    assert_ne!(
+        stamps[0], stamps[1],
+        "the time stamps of t = 0 and t = 6 ms are the same picture"
+    );
 
     // The movie: one frame per millisecond from 0 to the end, each of the movie's size.
     let gif_path = dir.path().join("impact.gif");
     assert!(report.files.contains(&gif_path), "{:?}", report.files);
     let mut options = gif::DecodeOptions::new();
     options.set_color_output(gif::ColorOutput::Indexed);
-    let mut decoder = options
-        .read_info(std::fs::File::open(&gif_path).unwrap())
-        .unwrap();
+    let mut decoder = options.read_info(std::fs::File::open(&gif_path).unwrap()).unwrap();
     let (mw, mh) = SliceStyle::for_scenario(&s, MOVIE_PLOT_WIDTH).size();
     assert_eq!((decoder.width() as usize, decoder.height() as usize), (mw, mh));
     assert_eq!(decoder.global_palette().unwrap(), raster::palette_bytes().as_slice());

@@ -10,7 +10,6 @@ use ricochet_solver::run::{RunControl, RunError, StopReason, run};
 use ricochet_solver::scenario::{Extension, ModelKind, SOLVER_VERSION, Scenario};
 use ricochet_solver::validation::table7::TABLE7;
 
-
 fn scenario(v0: f64, beta: f64) -> Scenario {
     Scenario::impact_at(ModelKind::Rom, v0, beta)
 }

@@ -7,10 +7,7 @@ use ricochet_e2e::ricochet_bin;
 
 #[test]
 fn help_lists_the_subcommands() {
-    let out = Command::new(ricochet_bin())
-        .arg("--help")
-        .output()
-        .unwrap();
+    let out = Command::new(ricochet_bin()).arg("--help").output().unwrap();
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     for sub in ["sweep", "serve", "worker", "submit", "status"] {

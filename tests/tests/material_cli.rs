@@ -11,8 +11,6 @@ fn repo_root() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
 }
 
-/// The `ricochet` binary of this test's profile, built if needed.
-
 fn run(args: &[&str], cwd: &Path) -> Output {
     Command::new(ricochet_bin())
         .args(args)

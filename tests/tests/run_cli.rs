@@ -2,12 +2,10 @@
 //! with `--json` and `--output`, and bad input rejected with the field named.
 //!
 //! The binary: [`ricochet_e2e::ricochet_bin`] (built if stale, or `$RICOCHET_BIN`).
-use std::path::PathBuf;
 use std::process::Command;
 
 use ricochet_e2e::ricochet_bin;
 use serde_json::Value;
-
 
 /// A coarse impact (12.5 mm meshes, 24 cells and 33 elements across the half sphere's
 /// diameter; sound speed lowered to 300 m/s, 18 V0; 30 ms) runs end to end through
@@ -91,9 +89,17 @@ fn coarse_impact_runs_end_to_end_with_json_and_outputs() {
     }
     assert_eq!(frames, 1 + (end / 0.005 + 1e-6).floor() as usize, "frames over {end} s");
     let files = v["files"].as_array().unwrap();
-    assert!(files.iter().any(|f| f.as_str().unwrap().ends_with("impact.gif")), "{files:?}");
+    assert!(
+        files.iter().any(|f| f.as_str().unwrap().ends_with("impact.gif")),
+        "{files:?}"
+    );
     let svg = std::fs::read_to_string(out.join("trajectory.svg")).unwrap();
-    for label in ["time (ms)", "height above the surface (mm)", "path angle", "energy ratio"] {
+    for label in [
+        "time (ms)",
+        "height above the surface (mm)",
+        "path angle",
+        "energy ratio",
+    ] {
         assert!(svg.contains(label), "trajectory.svg lacks `{label}`");
     }
 }
@@ -117,9 +123,17 @@ fn rom_run_plots_its_trajectory_and_movie_needs_the_cel() {
     for (args, needs) in [
         (vec!["--model", "rom", "--movie", "--output", "x"], "CEL"),
         (vec!["--movie"], "--output"),
-        (vec!["--movie", "--movie-interval", "0", "--output", "x"], "--movie-interval"),
+        (
+            vec!["--movie", "--movie-interval", "0", "--output", "x"],
+            "--movie-interval",
+        ),
     ] {
-        let o = Command::new(ricochet_bin()).arg("run").args(&args).current_dir(dir.path()).output().unwrap();
+        let o = Command::new(ricochet_bin())
+            .arg("run")
+            .args(&args)
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
         assert!(!o.status.success(), "{args:?} was accepted");
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains(needs), "{args:?}: `{err}` does not name {needs}");

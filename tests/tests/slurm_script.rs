@@ -38,9 +38,15 @@ fn run(dir: &Path, env: &[(&str, &str)]) -> Output {
 /// The value after `flag` in the stand-in's argument line.
 fn flag(out: &Output, flag: &str) -> String {
     let text = String::from_utf8_lossy(&out.stdout);
-    let line = text.lines().find(|l| l.starts_with("ARGS ")).unwrap_or_else(|| panic!("no worker run: {text}"));
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("ARGS "))
+        .unwrap_or_else(|| panic!("no worker run: {text}"));
     let words: Vec<&str> = line.split_whitespace().collect();
-    let i = words.iter().position(|w| *w == flag).unwrap_or_else(|| panic!("{flag} missing: {line}"));
+    let i = words
+        .iter()
+        .position(|w| *w == flag)
+        .unwrap_or_else(|| panic!("{flag} missing: {line}"));
     words[i + 1].to_string()
 }
 
@@ -51,7 +57,11 @@ fn script_passes_the_queue_defaults_and_checks_idle_exit() {
     let out = run(dir.path(), &[]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let lease: f64 = flag(&out, "--lease-seconds").parse().unwrap();
-    assert_eq!(lease, policy.lease.as_secs_f64(), "the script's lease differs from serve's");
+    assert_eq!(
+        lease,
+        policy.lease.as_secs_f64(),
+        "the script's lease differs from serve's"
+    );
     let backoff: f64 = flag(&out, "--backoff-seconds").parse().unwrap();
     assert_eq!(backoff, policy.backoff_base.as_secs_f64());
     assert_eq!(flag(&out, "--slots"), "1");

@@ -261,9 +261,9 @@ pub async fn sweep_page<S: Store>(
         let m = c.metrics.as_ref();
         let reference = match (c.reference_outcome, c.agrees_with_reference) {
             (None, _) => String::new(),
-            (Some(r), Some(true)) => format!("{} ✓", r.as_str()),
-            (Some(r), Some(false)) => format!("{} ✗", r.as_str()),
-            (Some(r), None) => r.as_str().to_owned(),
+            (Some(r), Some(true)) => format!("{} ✓", r.name()),
+            (Some(r), Some(false)) => format!("{} ✗", r.name()),
+            (Some(r), None) => r.name().to_owned(),
         };
         let agrees = c.agrees_with_reference.map_or("", |a| if a { "yes" } else { "no" });
         let censored = m.is_some_and(|m| m.collision_time_censored);

@@ -213,7 +213,10 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             bail!("--movie draws the water around the sphere: it needs the CEL model (--model cel)");
         }
         if !(args.movie_interval > 0.0 && args.movie_interval.is_finite()) {
-            bail!("--movie-interval must be a positive time (s), not {}", args.movie_interval);
+            bail!(
+                "--movie-interval must be a positive time (s), not {}",
+                args.movie_interval
+            );
         }
         let frames = (scenario.duration / args.movie_interval).floor() + 1.0;
         if frames > MAX_MOVIE_FRAMES {
@@ -300,7 +303,10 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
                 );
                 ricochet_solver::output::plots::write_trajectory_svg(&r.series, &title, &plot)
                     .map_err(|e| anyhow::anyhow!("writing {}: {e}", plot.display()))?;
-                files = [summary, series, plot].iter().map(|p| p.display().to_string()).collect();
+                files = [summary, series, plot]
+                    .iter()
+                    .map(|p| p.display().to_string())
+                    .collect();
             }
             (r, vec![("files", json!(files))])
         }

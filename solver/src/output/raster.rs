@@ -27,11 +27,20 @@ pub const WATER_LEVELS: u8 = 64;
 pub const MAP_BASE: u8 = 80;
 /// Number of colour-map levels.
 pub const MAP_LEVELS: u8 = 128;
+// The ranges fit the palette and do not overlap.
+const _: () = assert!(WATER_BASE as usize + WATER_LEVELS as usize <= MAP_BASE as usize);
+const _: () = assert!(MAP_BASE as usize + MAP_LEVELS as usize <= 256);
 
 /// Water at fraction 1.
 const WATER_RGB: [u8; 3] = [30, 90, 200];
 /// Colour-map anchors, evenly spaced from 0 to 1.
-const MAP_ANCHORS: [[u8; 3]; 5] = [[255, 255, 204], [254, 217, 118], [253, 141, 60], [227, 26, 28], [128, 0, 38]];
+const MAP_ANCHORS: [[u8; 3]; 5] = [
+    [255, 255, 204],
+    [254, 217, 118],
+    [253, 141, 60],
+    [227, 26, 28],
+    [128, 0, 38],
+];
 
 fn lerp(a: [u8; 3], b: [u8; 3], t: f64) -> [u8; 3] {
     let c = |i: usize| (a[i] as f64 + t * (b[i] as f64 - a[i] as f64)).round() as u8;
@@ -168,11 +177,16 @@ impl Canvas {
             let x1 = tri.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max).ceil() as i64;
             let y0 = tri.iter().map(|p| p.1).fold(f64::INFINITY, f64::min).floor().max(0.0) as i64;
             let y1 = tri.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max).ceil() as i64;
-            let edge = |a: (f64, f64), b: (f64, f64), p: (f64, f64)| (b.0 - a.0) * (p.1 - a.1) - (b.1 - a.1) * (p.0 - a.0);
+            let edge =
+                |a: (f64, f64), b: (f64, f64), p: (f64, f64)| (b.0 - a.0) * (p.1 - a.1) - (b.1 - a.1) * (p.0 - a.0);
             for y in y0..=y1.min(self.height as i64 - 1) {
                 for x in x0..=x1.min(self.width as i64 - 1) {
                     let p = (x as f64 + 0.5, y as f64 + 0.5);
-                    let e = [edge(tri[0], tri[1], p), edge(tri[1], tri[2], p), edge(tri[2], tri[0], p)];
+                    let e = [
+                        edge(tri[0], tri[1], p),
+                        edge(tri[1], tri[2], p),
+                        edge(tri[2], tri[0], p),
+                    ];
                     if e.iter().all(|&v| v >= 0.0) || e.iter().all(|&v| v <= 0.0) {
                         self.set(x, y, colour);
                     }
@@ -264,7 +278,9 @@ impl<W: Write> GifMovie<W> {
     pub fn new(w: W, width: usize, height: usize, delay: u16) -> std::io::Result<Self> {
         let (gw, gh) = (dim(width)?, dim(height)?);
         let mut encoder = gif::Encoder::new(w, gw, gh, &palette_bytes()).map_err(std::io::Error::other)?;
-        encoder.set_repeat(gif::Repeat::Infinite).map_err(std::io::Error::other)?;
+        encoder
+            .set_repeat(gif::Repeat::Infinite)
+            .map_err(std::io::Error::other)?;
         Ok(Self {
             encoder,
             width,
@@ -317,8 +333,6 @@ mod tests {
         assert_eq!(p[map_index(0.0) as usize], MAP_ANCHORS[0]);
         assert_eq!(p[map_index(1.0) as usize], MAP_ANCHORS[4]);
         assert_eq!(map_index(f64::NAN), MAP_BASE);
-        assert!(MAP_BASE as usize + MAP_LEVELS as usize <= 256);
-        assert!(WATER_BASE + WATER_LEVELS <= MAP_BASE);
     }
 
     #[test]

@@ -275,7 +275,7 @@ pub fn slice_picture(scene: &SliceScene<'_>, style: &SliceStyle) -> Canvas {
         ly += 26;
         img.text(lx, ly, "strain energy", TEXT, BLACK);
         ly += 20;
-        img.text(lx, ly, "density kJ/m\u{b3}", TEXT, BLACK);
+        img.text(lx, ly, "density kJ/m^3", TEXT, BLACK);
         ly += 28;
         let bar = (height as i64 - ly - 90).clamp(60, 180);
         for k in 0..bar {
@@ -286,7 +286,13 @@ pub fn slice_picture(scene: &SliceScene<'_>, style: &SliceStyle) -> Canvas {
         let over = style.energy_scale.is_some();
         let top_label = format!("{}{:.3}", if over { ">=" } else { "" }, top * 1e-3);
         img.text(lx + 38, ly, &top_label, TEXT, BLACK);
-        img.text(lx + 38, ly + bar / 2 - 8, &format!("{:.3}", 0.5 * top * 1e-3), TEXT, BLACK);
+        img.text(
+            lx + 38,
+            ly + bar / 2 - 8,
+            &format!("{:.3}", 0.5 * top * 1e-3),
+            TEXT,
+            BLACK,
+        );
         img.text(lx + 38, ly + bar - 16, "0", TEXT, BLACK);
         ly += bar + 24;
     }
