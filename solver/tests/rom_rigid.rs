@@ -5,6 +5,7 @@ use ricochet_solver::run::RunControl;
 use ricochet_solver::scenario::{ModelKind, Scenario};
 use ricochet_solver::validation;
 use ricochet_solver::validation::critical_angle::{RigidSkim, Throw, equation_1};
+use ricochet_solver::validation::table7::TABLE7;
 
 /// The largest angle (deg) that still skips at the end of the run (equation 1 is about
 /// whether the sphere ricochets at all), by bisection between 1 and 45 deg to 0.05 deg on
@@ -43,17 +44,7 @@ fn critical_angle_follows_equation_1() {
 #[test]
 fn rigid_seed_sphere_does_not_skip_at_table_7() {
     let closure = RomClosure::default();
-    for (v0, beta) in [
-        (16.83, 20.0),
-        (20.7, 20.0),
-        (28.2, 20.0),
-        (12.7, 30.0),
-        (20.7, 30.0),
-        (38.9, 30.0),
-        (14.28, 40.0),
-        (16.2, 40.0),
-        (35.7, 40.0),
-    ] {
+    for (v0, beta) in TABLE7.map(|c| (c.v0, c.beta)) {
         let mut s = Scenario {
             model: ModelKind::Rom,
             ..Default::default()

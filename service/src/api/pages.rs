@@ -261,9 +261,9 @@ pub async fn sweep_page<S: Store>(
         let m = c.metrics.as_ref();
         let reference = match (c.reference_outcome, c.agrees_with_reference) {
             (None, _) => String::new(),
-            (Some(r), Some(true)) => format!("{} ✓", r.as_str()),
-            (Some(r), Some(false)) => format!("{} ✗", r.as_str()),
-            (Some(r), None) => r.as_str().to_owned(),
+            (Some(r), Some(true)) => format!("{} ✓", r.name()),
+            (Some(r), Some(false)) => format!("{} ✗", r.name()),
+            (Some(r), None) => r.name().to_owned(),
         };
         let agrees = c.agrees_with_reference.map_or("", |a| if a { "yes" } else { "no" });
         let censored = m.is_some_and(|m| m.collision_time_censored);
@@ -278,7 +278,7 @@ pub async fn sweep_page<S: Store>(
             c.beta,
             stiffness_label(c.shear_modulus, c.rigid),
             c.state.as_str(),
-            m.map(|m| m.outcome.as_str()).unwrap_or(""),
+            m.map(|m| m.outcome.name()).unwrap_or(""),
             reference,
             f(m.and_then(|m| m.energy_ratio), 1.0),
             if censored {
