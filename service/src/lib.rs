@@ -10,6 +10,7 @@
 
 pub mod admission;
 pub mod api;
+pub mod design;
 pub mod json_input;
 pub mod lease;
 pub mod model;

@@ -30,6 +30,11 @@ pub struct ResolvedCase {
     pub shear_modulus: Option<f64>,
     /// The rigid-sphere limit.
     pub rigid: bool,
+    /// A throw: the ball followed through every skip with these settings ([`crate::design`]);
+    /// absent for one impact (and then not in the input or its hash).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<Object>)]
+    pub throw: Option<ricochet_solver::throw::ThrowSpec>,
 }
 
 impl ResolvedCase {
@@ -151,6 +156,9 @@ pub struct CaseOutput {
     pub wall_time: f64,
     /// The model version that produced it (recorded with the result).
     pub solver_version: String,
+    /// A throw's own metrics (stored beside the first impact's `metrics`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub throw: Option<crate::design::ThrowMetrics>,
 }
 
 /// Why a run did not produce an output.

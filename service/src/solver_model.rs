@@ -14,6 +14,7 @@ use ricochet_solver::run::{Progress, RunControl, RunError as SolverRunError, run
 use ricochet_solver::scenario::{ModelKind, SOLVER_VERSION, Scenario, ScenarioError, merge_json};
 use serde_json::{Map, Value, json};
 
+use crate::design::ThrowMetrics;
 use crate::model::{
     CancelFlag, CaseOutput, CaseRunner, FieldError, Metrics, Model, ModelRegistry, Outcome, ResolvedCase, RunError,
 };
@@ -130,7 +131,7 @@ impl CaseRunner for SolverModel {
             cancel: cancel.as_atomic().clone(),
             progress: Some(progress),
         };
-        let report = run(&scenario, &control).map_err(|e| match e {
+        let failed = |e: SolverRunError| match e {
             SolverRunError::Cancelled { time } if stopped_at.load(Ordering::Relaxed) > 0 => RunError::permanent(format!(
                 "stopped at t = {time:.4e} s after {} steps: the limit is {STEP_BUDGET_FACTOR} x the estimated {} steps + {STEP_BUDGET_SLACK}",
                 stopped_at.load(Ordering::Relaxed),
@@ -138,7 +139,8 @@ impl CaseRunner for SolverModel {
             )),
             SolverRunError::Cancelled { .. } => RunError::Cancelled,
             other => RunError::permanent(other.to_string()),
-        })?;
+        };
+        let report = run(&scenario, &control).map_err(failed)?;
         let s = &report.summary;
         let outcome = Outcome::parse(s.outcome.name()).expect("the solver's outcomes are ours");
         let metrics = Metrics {
@@ -151,6 +153,22 @@ impl CaseRunner for SolverModel {
             exit_angle: Some(s.exit_angle),
             max_aspect_ratio: Some(s.max_aspect_ratio),
         };
+        if let Some(spec) = &case.throw {
+            // A throw: its first impact is the run above (the same scenario and model), whose
+            // metrics are the case's; the throw's own are stored beside them.
+            let report_throw = ricochet_solver::throw::throw(&scenario, spec, &control).map_err(failed)?;
+            let throw = ThrowMetrics::of(&report_throw);
+            if let Some(name) = throw.first_non_finite() {
+                return Err(RunError::permanent(format!("the throw's {name} is not finite")));
+            }
+            return Ok(CaseOutput {
+                metrics,
+                time_series: Some(crate::design::throw_series(&report_throw)),
+                wall_time: start.elapsed().as_secs_f64(),
+                solver_version: report.solver_version,
+                throw: Some(throw),
+            });
+        }
         let mut series = serde_json::to_value(&report.series)
             .map_err(|e| RunError::permanent(format!("the time series does not serialise: {e}")))?;
         let thinned = thin_series(&mut series, MAX_STORED_SAMPLES);
@@ -167,6 +185,7 @@ impl CaseRunner for SolverModel {
             time_series: Some(time_series),
             wall_time: start.elapsed().as_secs_f64(),
             solver_version: report.solver_version,
+            throw: None,
         })
     }
 

@@ -115,6 +115,11 @@ pub struct SweepSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(nullable = false, min_length = 1, max_length = 500)]
     pub reference_source: Option<String>,
+    /// Makes every case a throw: the ball followed through every skip with these settings
+    /// (reduced-order model only; [`crate::design`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub throw: Option<crate::design::ThrowSettings>,
 }
 
 /// A full grid: every v0 with every beta with every stiffness.
@@ -134,6 +139,29 @@ pub struct Grid {
     /// Also the rigid-sphere limit.
     #[serde(default)]
     pub rigid: bool,
+    /// Spins at release about z, rad/s (positive: backspin), each |w| <= 1e4, distinct.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[schema(min_items = 1, max_items = 1000)]
+    pub spin: Vec<f64>,
+    /// Wall thicknesses of hollow balls, m (the ball's limits: R/50 to 0.9 R), distinct.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[schema(min_items = 1, max_items = 1000)]
+    pub wall_thickness: Vec<f64>,
+    /// Core radii of cored balls, m (0.05 R to 0.95 R), distinct; needs `core_density`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[schema(min_items = 1, max_items = 1000)]
+    pub core_radius: Vec<f64>,
+    /// Long-term shear moduli of elastomer cores, Pa, each 100..=1e10; absent: rigid cores.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[schema(min_items = 1, max_items = 1000)]
+    pub core_shear_modulus: Vec<f64>,
+    /// Core densities, kg/m^3, each 10..=3e4.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[schema(min_items = 1, max_items = 1000)]
+    pub core_density: Vec<f64>,
+    /// Also the solid ball, beside the hollow and cored ones.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub solid: bool,
 }
 
 /// One explicit case.
@@ -215,14 +243,42 @@ pub fn from_toml(text: &str, models: &ModelRegistry, limits: &Limits) -> Result<
 pub fn validate(value: &Value, models: &ModelRegistry, limits: &Limits) -> Result<ValidatedSweep, FieldError> {
     let spec = parse_spec(value)?;
     let model = models.select(&spec.scenario).map_err(|e| e.under("scenario"))?;
+    let throw = spec.throw.as_ref().map(crate::design::ThrowSettings::spec);
+    if throw.is_some() && model.name() != "rom" {
+        return Err(FieldError::new(
+            "throw",
+            format!(
+                "a throw runs on the reduced-order model: set scenario.model = \"rom\" (this sweep's model is \"{}\")",
+                model.name()
+            ),
+        ));
+    }
     let scenario = model
         .resolve_scenario(&spec.scenario)
         .map_err(|e| e.under("scenario"))?;
     let default_g = model.default_shear_modulus(&scenario);
     let version = model.version();
+    let variants = match &spec.grid {
+        Some(grid) if crate::design::has_axes(grid) => {
+            if model.name() != "rom" && model.name() != "cel" {
+                return Err(FieldError::new(
+                    "grid",
+                    format!(
+                        "the design axes (spin, wall_thickness, core_radius) need model = \"rom\" or \"cel\", not \"{}\"",
+                        model.name()
+                    ),
+                ));
+            }
+            crate::design::variants(grid, &spec.scenario, &scenario)?
+        }
+        _ => vec![crate::design::Variant {
+            spin: None,
+            geometry: None,
+        }],
+    };
 
-    // (field, v0, beta, shear modulus, rigid, reference) per case, in order.
-    type RawCase = (String, f64, f64, Option<f64>, bool, Option<Reference>);
+    // (field, v0, beta, shear modulus, rigid, reference, design variant) per case, in order.
+    type RawCase = (String, f64, f64, Option<f64>, bool, Option<Reference>, Option<usize>);
     let mut raw: Vec<RawCase> = Vec::new();
     if let Some(grid) = &spec.grid {
         let mut stiffness: Vec<(Option<f64>, bool)> = grid.shear_modulus.iter().map(|&g| (Some(g), false)).collect();
@@ -232,12 +288,14 @@ pub fn validate(value: &Value, models: &ModelRegistry, limits: &Limits) -> Resul
         if stiffness.is_empty() {
             stiffness.push((Some(default_g), false));
         }
-        let total = grid.v0.len() * grid.beta.len() * stiffness.len() + spec.cases.len();
+        let total = grid.v0.len() * grid.beta.len() * stiffness.len() * variants.len() + spec.cases.len();
         check_count(total, limits)?;
         for &v0 in &grid.v0 {
             for &beta in &grid.beta {
                 for &(g, rigid) in &stiffness {
-                    raw.push(("grid".into(), v0, beta, g, rigid, None));
+                    for k in 0..variants.len() {
+                        raw.push(("grid".into(), v0, beta, g, rigid, None, Some(k)));
+                    }
                 }
             }
         }
@@ -257,27 +315,39 @@ pub fn validate(value: &Value, models: &ModelRegistry, limits: &Limits) -> Resul
                 .or_else(|| spec.reference_source.clone())
                 .unwrap_or_default(),
         });
-        raw.push((format!("cases[{i}]"), c.v0, c.beta, g, c.rigid, reference));
+        raw.push((format!("cases[{i}]"), c.v0, c.beta, g, c.rigid, reference, None));
     }
 
     let mut seen: HashSet<String> = HashSet::new();
     let mut cases = Vec::with_capacity(raw.len());
-    for (field, v0, beta, shear_modulus, rigid, reference) in raw {
+    for (field, v0, beta, shear_modulus, rigid, reference, variant) in raw {
+        let variant = variant.map(|k| &variants[k]);
+        let mut case_scenario = scenario.clone();
+        if let Some(v) = variant {
+            v.apply(&mut case_scenario);
+        }
         let case = model
             .resolve_case(ResolvedCase {
-                scenario: scenario.clone(),
+                scenario: case_scenario,
                 v0,
                 beta,
                 shear_modulus,
                 rigid,
+                throw,
             })
             .and_then(|case| model.check_cost(&case, &limits.cost).map(|()| case))
             .map_err(|e| {
-                let at = format!(
+                let mut at = format!(
                     "v0 = {v0} m/s, beta = {beta} deg, stiffness {}",
                     stiffness_label(shear_modulus, rigid)
                 );
-                if e.field == "scenario" || e.field.starts_with("scenario.") {
+                let design = variant.map(crate::design::Variant::label).unwrap_or_default();
+                if !design.is_empty() {
+                    at.push_str(&format!(", {design}"));
+                }
+                if let Some(grid_field) = variant.and_then(|v| v.grid_field(&e.field)) {
+                    FieldError::new(grid_field, format!("{} (at {at})", e.message))
+                } else if e.field == "scenario" || e.field.starts_with("scenario.") {
                     // A scenario value that does not suit this case: name the scenario's field.
                     FieldError::new(e.field, format!("{} (for {field}: {at})", e.message))
                 } else if field == "grid" {
@@ -382,12 +452,12 @@ fn write_canonical(v: &Value, out: &mut String) {
 
 // ---- parsing with paths ------------------------------------------------------------------
 
-fn object<'a>(v: &'a Value, field: &str) -> Result<&'a Map<String, Value>, FieldError> {
+pub(crate) fn object<'a>(v: &'a Value, field: &str) -> Result<&'a Map<String, Value>, FieldError> {
     v.as_object()
         .ok_or_else(|| FieldError::new(field, format!("expected a table/object, got {}", json_kind(v))))
 }
 
-fn reject_unknown(m: &Map<String, Value>, prefix: &str, known: &[&str]) -> Result<(), FieldError> {
+pub(crate) fn reject_unknown(m: &Map<String, Value>, prefix: &str, known: &[&str]) -> Result<(), FieldError> {
     for k in m.keys() {
         if !known.contains(&k.as_str()) {
             let field = if prefix.is_empty() {
@@ -404,7 +474,7 @@ fn reject_unknown(m: &Map<String, Value>, prefix: &str, known: &[&str]) -> Resul
     Ok(())
 }
 
-fn number(v: &Value, field: &str) -> Result<f64, FieldError> {
+pub(crate) fn number(v: &Value, field: &str) -> Result<f64, FieldError> {
     match v.as_f64() {
         Some(x) if x.is_finite() => Ok(x),
         Some(_) => Err(FieldError::new(field, "not a finite number")),
@@ -517,7 +587,7 @@ fn beta_value(v: &Value, field: &str) -> Result<f64, FieldError> {
     )
 }
 
-fn shear_value(v: &Value, field: &str) -> Result<f64, FieldError> {
+pub(crate) fn shear_value(v: &Value, field: &str) -> Result<f64, FieldError> {
     in_range(
         number(v, field)?,
         field,
@@ -527,7 +597,7 @@ fn shear_value(v: &Value, field: &str) -> Result<f64, FieldError> {
     )
 }
 
-fn list(v: &Value, field: &str, each: fn(&Value, &str) -> Result<f64, FieldError>) -> Result<Vec<f64>, FieldError> {
+pub(crate) fn list(v: &Value, field: &str, each: fn(&Value, &str) -> Result<f64, FieldError>) -> Result<Vec<f64>, FieldError> {
     let a = v
         .as_array()
         .ok_or_else(|| FieldError::new(field, format!("expected a list of numbers, got {}", json_kind(v))))?;
@@ -559,7 +629,7 @@ fn boolean(v: &Value, field: &str) -> Result<bool, FieldError> {
 
 /// An integer in `lo..=hi`. A number without a fractional part (`7.0`) is an integer, as
 /// JSON Schema counts it.
-fn integer(v: &Value, field: &str, lo: i64, hi: i64) -> Result<i64, FieldError> {
+pub(crate) fn integer(v: &Value, field: &str, lo: i64, hi: i64) -> Result<i64, FieldError> {
     let whole = |x: f64| (x.fract() == 0.0 && x.abs() < 9.0e15).then_some(x as i64);
     let i = v
         .as_i64()
@@ -586,6 +656,7 @@ pub fn parse_spec(value: &Value) -> Result<SweepSpec, FieldError> {
             "priority",
             "max_attempts",
             "reference_source",
+            "throw",
         ],
     )?;
     let sweep_source = top
@@ -620,7 +691,22 @@ pub fn parse_spec(value: &Value) -> Result<SweepSpec, FieldError> {
         None => None,
         Some(v) => {
             let g = object(v, "grid")?;
-            reject_unknown(g, "grid", &["v0", "beta", "shear_modulus", "rigid"])?;
+            reject_unknown(
+                g,
+                "grid",
+                &[
+                    "v0",
+                    "beta",
+                    "shear_modulus",
+                    "rigid",
+                    "spin",
+                    "wall_thickness",
+                    "core_radius",
+                    "core_shear_modulus",
+                    "core_density",
+                    "solid",
+                ],
+            )?;
             let v0 = list(
                 g.get("v0").ok_or_else(|| FieldError::new("grid.v0", "required"))?,
                 "grid.v0",
@@ -639,12 +725,20 @@ pub fn parse_spec(value: &Value) -> Result<SweepSpec, FieldError> {
                 None => false,
                 Some(v) => boolean(v, "grid.rigid")?,
             };
-            Some(Grid {
+            let mut grid = Grid {
                 v0,
                 beta,
                 shear_modulus,
                 rigid,
-            })
+                spin: Vec::new(),
+                wall_thickness: Vec::new(),
+                core_radius: Vec::new(),
+                core_shear_modulus: Vec::new(),
+                core_density: Vec::new(),
+                solid: false,
+            };
+            crate::design::parse_axes(g, &mut grid)?;
+            Some(grid)
         }
     };
     let cases = match top.get("cases") {
@@ -742,6 +836,7 @@ pub fn parse_spec(value: &Value) -> Result<SweepSpec, FieldError> {
             "no case gives a reference_outcome for this source to apply to",
         ));
     }
+    let throw = top.get("throw").map(crate::design::parse_throw).transpose()?;
     Ok(SweepSpec {
         name,
         scenario,
@@ -750,6 +845,7 @@ pub fn parse_spec(value: &Value) -> Result<SweepSpec, FieldError> {
         priority,
         max_attempts,
         reference_source: sweep_source,
+        throw,
     })
 }
 
@@ -821,6 +917,68 @@ mod tests {
         let again = from_json(&text.replace("[10, 20.0]", "[10.0, 20]"), &models(), &Limits::default()).unwrap();
         assert_eq!(s.cases[0].input_hash, again.cases[0].input_hash);
         assert_ne!(s.cases[0].input_hash, s.cases[2].input_hash);
+    }
+
+    /// The input hashes of stored sweeps do not move: the seed's Table 7 cases hash as the
+    /// code before the design axes and throws did (the first case's hash, recorded from that
+    /// code), and a sweep without the new keys has none of them in its inputs.
+    #[test]
+    fn hashes_of_sweeps_without_design_keys_are_unchanged() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../sweeps");
+        let t7 = from_toml(
+            &std::fs::read_to_string(format!("{dir}/seed-table7.toml")).unwrap(),
+            &models(),
+            &Limits::default(),
+        )
+        .unwrap();
+        assert_eq!(
+            t7.cases[0].input_hash,
+            "106093af6c349c4c7ab822c43bb65386c5f3787ae36ede3b82061e2c1c790687"
+        );
+        assert_eq!(
+            t7.cases[8].input_hash,
+            "550cabca061356201a6c1d56fa8496e4e0c6b753dc5c776eaf7475fcca8a6e99"
+        );
+        for c in &t7.cases {
+            assert!(!c.input.contains("\"throw\"") && !c.input.contains("\"geometry\""), "{}", c.input);
+        }
+        let spec = serde_json::to_value(&t7.spec).unwrap();
+        assert!(spec.get("throw").is_none() && spec["grid"].is_null(), "{spec}");
+    }
+
+    /// A throw sweep: the throw settings and the design axes enter the input (and so the
+    /// hash); bad values name their field.
+    #[test]
+    fn throws_and_design_axes_enter_the_inputs() {
+        let m = models();
+        let l = Limits::default();
+        let text = r#"{"name": "d", "scenario": {"model": "rom"}, "throw": {"max_skips": 7},
+            "grid": {"v0": [20], "beta": [5], "spin": [0, 50], "wall_thickness": [0.004], "solid": true}}"#;
+        let s = from_json(text, &m, &l).unwrap();
+        assert_eq!(s.cases.len(), 4);
+        let c = &s.cases[1].case;
+        assert_eq!(c.throw.unwrap().max_skips, 7);
+        assert_eq!(c.scenario["impact"]["spin"], serde_json::json!(0.0));
+        assert_eq!(c.scenario["sphere"]["geometry"]["wall_thickness"], serde_json::json!(0.004));
+        assert!(s.cases[0].case.scenario["sphere"].get("geometry").is_none());
+        assert_eq!(s.cases[2].case.scenario["impact"]["spin"], serde_json::json!(50.0));
+        let other = from_json(&text.replace("\"max_skips\": 7", "\"max_skips\": 8"), &m, &l).unwrap();
+        assert_ne!(s.cases[0].input_hash, other.cases[0].input_hash);
+        let single = from_json(&text.replace("\"throw\": {\"max_skips\": 7},", ""), &m, &l).unwrap();
+        assert_ne!(s.cases[0].input_hash, single.cases[0].input_hash);
+        let bad = [
+            (r#""throw": {"max_skips": 7}"#, r#""throw": {"min_speed": -1}"#, "throw.min_speed"),
+            (r#""model": "rom""#, r#""model": "cel""#, "throw"),
+            (r#""wall_thickness": [0.004]"#, r#""wall_thickness": [0.0001]"#, "grid.wall_thickness"),
+            (r#""solid": true"#, r#""solid": 1"#, "grid.solid"),
+            (r#""solid": true"#, r#""core_shear_modulus": [1e6]"#, "grid.core_shear_modulus"),
+            (r#""solid": true"#, r#""core_radius": [0.01]"#, "grid.core_density"),
+            (r#""solid": true"#, r#""core_radius": [0.01], "core_density": [5]"#, "grid.core_density[0]"),
+        ];
+        for (from, to, field) in bad {
+            let e = from_json(&text.replace(from, to), &m, &l).unwrap_err();
+            assert_eq!(e.field, field, "{to}: {e}");
+        }
     }
 
     /// A sweep that shortens the run keeps the default snapshots that fit; listed snapshot

@@ -114,6 +114,7 @@ impl CaseRunner for SyntheticModel {
             time_series: Some(json!({ "t": t, "energy_ratio": e })),
             wall_time: start.elapsed().as_secs_f64(),
             solver_version: self.version(),
+            throw: None,
         })
     }
 }
@@ -203,6 +204,7 @@ mod tests {
             beta: 20.0,
             shear_modulus: Some(1e5),
             rigid: false,
+            throw: None,
         };
         let flag = CancelFlag::new();
         let f2 = flag.clone();

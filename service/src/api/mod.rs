@@ -10,6 +10,8 @@
 //! | `POST /api/sweeps/{id}/retry` | queue discarded and cancelled cases again |
 //! | `GET /api/sweeps/{id}/phase-map` | `?metric=&shear_modulus=&format=json|svg|csv` |
 //! | `GET /api/sweeps/{id}/phase-map.svg` | the same as a picture |
+//! | `GET /api/sweeps/{id}/ranking` | the cases ranked as designs, `?metric=skip_count&order=&limit=&format=json|csv` |
+//! | `GET /api/sweeps/{id}/design-map` | the best of a metric over two axes, `?x=&y=&metric=&format=json|svg` |
 //! | `GET /api/cases/{id}` | a case: inputs, metrics, time series, attempts |
 //! | `GET /api/workers` | worker processes (host, pid, job), heartbeats, what each runs |
 //! | `GET /api/openapi.json` | the OpenAPI document |
@@ -29,6 +31,7 @@ use crate::store::Store;
 use crate::sweep::Limits;
 
 pub mod cases;
+pub mod design;
 pub mod error;
 pub mod openapi;
 pub mod pages;
@@ -90,6 +93,7 @@ pub fn router<S: Store>(state: AppState<S>) -> Router {
         .merge(sweeps::routes())
         .merge(cases::routes())
         .merge(phase_map::routes())
+        .merge(design::routes())
         .merge(workers::routes())
         .merge(pages::routes())
         .merge(openapi::routes())

@@ -28,6 +28,8 @@ use crate::sweep;
         super::cases::get_case,
         super::phase_map::phase_map_any,
         super::phase_map::phase_map_svg,
+        super::design::ranking,
+        super::design::design_map,
         super::workers::list_workers,
         healthz,
     ),
@@ -49,6 +51,13 @@ use crate::sweep;
         crate::phase_map::PhaseMap,
         crate::phase_map::PhaseCell,
         crate::phase_map::Metric,
+        crate::design::Ranking,
+        crate::design::RankedRow,
+        crate::design::DesignMap,
+        crate::design::ThrowMetrics,
+        crate::design::ThrowSettings,
+        crate::design::AirDragSettings,
+        crate::design::Order,
         super::sweeps::SweepView,
         super::sweeps::Submitted,
         super::sweeps::Retried,
@@ -167,6 +176,9 @@ pub fn document(models: &ModelRegistry) -> Value {
         ("v0", sweep::MIN_V0, sweep::MAX_V0),
         ("beta", sweep::MIN_BETA, sweep::MAX_BETA),
         ("shear_modulus", sweep::MIN_SHEAR_MODULUS, sweep::MAX_SHEAR_MODULUS),
+        ("spin", -1e4, 1e4),
+        ("core_shear_modulus", sweep::MIN_SHEAR_MODULUS, sweep::MAX_SHEAR_MODULUS),
+        ("core_density", 10.0, 3.0e4),
     ];
     for (key, lo, hi) in lists {
         let list = &mut schemas["Grid"]["properties"][key];

@@ -226,6 +226,7 @@ pub async fn sweep_page<S: Store>(
         }
     }
     stiffnesses.sort_by(|a, b| a.0.total_cmp(&b.0));
+    b.push_str(&super::design::page_section(&st, id).await?);
     b.push_str("<h2>Phase maps</h2>");
     for (_, label) in &stiffnesses {
         let title = if label == "rigid" {

@@ -4,11 +4,16 @@
 //! Cases that carry a reference outcome show it beside the computed one, and the count of
 //! agreements closes the table ("9/9 agree with the reference"); a collision time whose run
 //! ended in contact is printed as a lower bound (">=").
+//!
+//! A design study (a sweep with a `[throw]` table) prints its designs ranked by skip count
+//! and names the best, and writes its design maps (the best skip count over v0 x beta and
+//! over the design axes that vary) instead of the per-stiffness phase maps.
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use clap::Args;
+use ricochet_service::design;
 use ricochet_service::model::{ModelRegistry, stiffness_label};
 use ricochet_service::phase_map::{self, Metric, Stiffness};
 use ricochet_service::store::{CaseRow, ReferenceAgreement, Store};
@@ -31,6 +36,9 @@ pub struct SweepArgs {
     /// Folder for the SVG phase maps.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    /// Rows of a design study's ranked table printed (a sweep with a `[throw]` table).
+    #[arg(long, default_value_t = 15)]
+    pub top: usize,
     #[command(flatten)]
     pub queue: QueueArgs,
     #[command(flatten)]
@@ -109,12 +117,38 @@ async fn run_sweep<S: Store>(
     let wall = started.elapsed().as_secs_f64();
     let summary = store.sweep(id).await?;
     let cases = store.cases(id).await?;
-    print_table(&cases);
+    let points = design::points(&cases, &store.design_rows(id).await?).map_err(anyhow::Error::msg)?;
+    let throws = points.iter().any(|p| p.throw.is_some());
+    if !throws {
+        print_table(&cases);
+    }
     if let Some(line) = ReferenceAgreement::of(&cases).sentence() {
         println!("{line}");
     }
     println!();
     std::fs::create_dir_all(&args.out)?;
+    let slug: String = name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+        .collect();
+    let mut written = Vec::new();
+    if throws {
+        // A design study: the ranked designs and the maps of the best skip count.
+        let ranking = design::rank(id, name, &points, "skip_count", design::Order::Desc, args.top)?;
+        println!(
+            "designs ranked by skip count ({} of {} shown):",
+            ranking.rows.len(),
+            ranking.ranked
+        );
+        print!("{}", design::ranking_text(&ranking));
+        println!();
+        for (x, y) in design::map_pairs(&ranking.varying) {
+            let map = design::design_map(id, name, &points, "skip_count", &x, &y)?;
+            let path = args.out.join(format!("{slug}-skip_count-{x}-{y}.svg"));
+            std::fs::write(&path, design::design_map_svg(&map))?;
+            written.push(path);
+        }
+    }
     let mut stiffnesses: Vec<(f64, String)> = Vec::new();
     for c in &cases {
         let l = stiffness_label(c.shear_modulus, c.rigid);
@@ -123,12 +157,8 @@ async fn run_sweep<S: Store>(
         }
     }
     stiffnesses.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let slug: String = name
-        .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
-        .collect();
-    let mut written = Vec::new();
-    for (_, label) in &stiffnesses {
+    // A design study's cases share (V0, beta, stiffness) cells; its maps are the design maps.
+    for (_, label) in stiffnesses.iter().filter(|_| !throws) {
         let sel = if label == "rigid" {
             Stiffness::Rigid
         } else {

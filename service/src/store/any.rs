@@ -3,7 +3,7 @@
 //! delegates every [`Store`] method, so the worker pool, the API and the CLI stay generic
 //! over `S: Store` and there is one code path for both backends.
 use super::{
-    CancelSummary, CaseDetail, CaseRow, Claim, HeartbeatAck, Lease, PostgresStore, SqliteStore, StateCounts, Store,
+    CancelSummary, CaseDetail, CaseRow, Claim, DesignRow, HeartbeatAck, Lease, PostgresStore, SqliteStore, StateCounts, Store,
     StoreError, SweepCreated, SweepSummary, WorkerInfo, WorkerRow,
 };
 use crate::lease::{AfterFailure, QueuePolicy};
@@ -154,6 +154,10 @@ impl Store for AnyStore {
 
     async fn cases(&self, sweep_id: i64) -> Result<Vec<CaseRow>, StoreError> {
         delegate!(self, s => s.cases(sweep_id))
+    }
+
+    async fn design_rows(&self, sweep_id: i64) -> Result<Vec<DesignRow>, StoreError> {
+        delegate!(self, s => s.design_rows(sweep_id))
     }
 
     async fn case_head(&self, case_id: i64) -> Result<(CaseDetail, Option<i64>), StoreError> {

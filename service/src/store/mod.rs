@@ -307,6 +307,18 @@ pub struct CaseRow {
     pub agrees_with_reference: Option<bool>,
 }
 
+/// A completed case's resolved input and, for a throw, the throw's metrics: what a design
+/// ranking reads ([`crate::design`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DesignRow {
+    /// The case.
+    pub case_id: i64,
+    /// The resolved case, canonical JSON.
+    pub input: String,
+    /// The throw's metrics (`None` for one impact).
+    pub throw: Option<crate::design::ThrowMetrics>,
+}
+
 /// One lease granted on a case.
 #[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct AttemptRow {
@@ -499,6 +511,10 @@ pub trait Store: Clone + Send + Sync + 'static {
             Ok(detail)
         }
     }
+
+    /// The sweep's completed cases in order, each with its resolved input and, for a throw,
+    /// the throw's metrics.
+    fn design_rows(&self, sweep_id: i64) -> impl Future<Output = Result<Vec<DesignRow>, StoreError>> + Send;
 
     /// Cases in each state over the whole queue.
     fn queue_counts(&self) -> impl Future<Output = Result<StateCounts, StoreError>> + Send;

@@ -44,7 +44,7 @@ use sqlx::{ConnectOptions, Connection, PgConnection, PgPool, Row};
 use super::rows::{self, case_row, sweep_summary, u32_of, u64_of};
 use super::series_pieces;
 use super::{
-    CancelSummary, CaseDetail, CaseRow, Claim, HeartbeatAck, Lease, StateCounts, Store, StoreError, SweepCreated,
+    CancelSummary, CaseDetail, CaseRow, Claim, DesignRow, HeartbeatAck, Lease, StateCounts, Store, StoreError, SweepCreated,
     SweepSummary, WorkerInfo, WorkerRow,
 };
 use crate::lease::{AfterFailure, CaseState, QueuePolicy, new_token};
@@ -550,6 +550,20 @@ impl Store for PostgresStore {
                     .await?;
             }
         }
+        if let (Some(result_id), Some(t)) = (inserted, &output.throw) {
+            sqlx::query(
+                "INSERT INTO throw_results (result_id, skip_count, throw_range, energy_left, duration, end_reason)
+                 VALUES ($1, $2, $3, $4, $5, $6)",
+            )
+            .bind(result_id)
+            .bind(i64::from(t.skip_count))
+            .bind(t.range)
+            .bind(t.energy_left)
+            .bind(t.duration)
+            .bind(&t.end)
+            .execute(&mut *tx)
+            .await?;
+        }
         let linked =
             sqlx::query("UPDATE cases SET result_id = r.id FROM results r WHERE r.input_hash = $1 AND cases.id = $2")
                 .bind(&hash)
@@ -730,6 +744,27 @@ impl Store for PostgresStore {
         .fetch_all(&self.pool)
         .await?;
         rows.iter().map(case_row).collect()
+    }
+
+    async fn design_rows(&self, sweep_id: i64) -> Result<Vec<DesignRow>, StoreError> {
+        let exists: Option<i64> = sqlx::query_scalar("SELECT id FROM sweeps WHERE id = $1")
+            .bind(sweep_id)
+            .fetch_optional(&self.pool)
+            .await?;
+        if exists.is_none() {
+            return Err(StoreError::NotFound {
+                what: "sweep",
+                id: sweep_id,
+            });
+        }
+        let rows = sqlx::query(&format!(
+            "{} WHERE c.sweep_id = $1 AND c.state = 'completed' ORDER BY c.ordinal",
+            rows::DESIGN_ROWS
+        ))
+        .bind(sweep_id)
+        .fetch_all(&self.pool)
+        .await?;
+        Ok(rows.iter().map(rows::design_row).collect())
     }
 
     async fn case_head(&self, case_id: i64) -> Result<(CaseDetail, Option<i64>), StoreError> {

@@ -9,7 +9,7 @@ use sqlx::postgres::PgRow;
 use sqlx::sqlite::SqliteRow;
 
 use super::{
-    AttemptRow, CaseDetail, CaseRow, ReferenceAgreement, RunningCase, StateCounts, StoreError, SweepSummary,
+    AttemptRow, CaseDetail, CaseRow, DesignRow, ReferenceAgreement, RunningCase, StateCounts, StoreError, SweepSummary,
     WorkerInfo, WorkerRow,
 };
 use crate::lease::CaseState;
@@ -244,3 +244,25 @@ pub(crate) fn workers_query(placeholder: &str) -> String {
 pub(crate) const RUNNING_CASES: &str = "SELECT c.id, c.sweep_id, c.worker, c.attempt, c.lease_expires_at, a.started_at
      FROM cases c JOIN attempts a ON a.case_id = c.id AND a.lease_token = c.lease_token
      WHERE c.state = 'running'";
+
+/// The columns of a design row: the case's `id` and `input`, and the throw's `skip_count`,
+/// `throw_range`, `energy_left`, `duration` and `end_reason` (NULL for one impact).
+pub(crate) const DESIGN_ROWS: &str = "SELECT c.id, c.input, t.skip_count, t.throw_range, t.energy_left, t.duration,
+       t.end_reason
+     FROM cases c LEFT JOIN throw_results t ON t.result_id = c.result_id";
+
+/// A design row (the columns of [`DESIGN_ROWS`]).
+pub(crate) fn design_row(row: &impl QueueRow) -> DesignRow {
+    let throw = row.opt_int("skip_count").map(|n| crate::design::ThrowMetrics {
+        skip_count: u32_of(n),
+        range: row.opt_real("throw_range").unwrap_or(f64::NAN),
+        energy_left: row.opt_real("energy_left").unwrap_or(f64::NAN),
+        duration: row.opt_real("duration").unwrap_or(f64::NAN),
+        end: row.opt_text("end_reason").unwrap_or_default(),
+    });
+    DesignRow {
+        case_id: row.int("id"),
+        input: row.text("input"),
+        throw,
+    }
+}

@@ -20,7 +20,7 @@ use sqlx::{Row, SqliteConnection, SqlitePool};
 use super::rows::{self, case_row, sweep_summary, u32_of, u64_of};
 use super::series_pieces;
 use super::{
-    CancelSummary, CaseDetail, CaseRow, Claim, HeartbeatAck, Lease, StateCounts, Store, StoreError, SweepCreated,
+    CancelSummary, CaseDetail, CaseRow, Claim, DesignRow, HeartbeatAck, Lease, StateCounts, Store, StoreError, SweepCreated,
     SweepSummary, WorkerInfo, WorkerRow,
 };
 use crate::lease::{AfterFailure, CaseState, QueuePolicy, new_token};
@@ -445,6 +445,20 @@ impl Store for SqliteStore {
                     .await?;
             }
         }
+        if inserted && let Some(t) = &output.throw {
+            sqlx::query(
+                "INSERT INTO throw_results (result_id, skip_count, throw_range, energy_left, duration, end_reason)
+                 VALUES (?, ?, ?, ?, ?, ?)",
+            )
+            .bind(result_id)
+            .bind(i64::from(t.skip_count))
+            .bind(t.range)
+            .bind(t.energy_left)
+            .bind(t.duration)
+            .bind(&t.end)
+            .execute(&mut *tx)
+            .await?;
+        }
         sqlx::query("UPDATE cases SET result_id = ? WHERE id = ?")
             .bind(result_id)
             .bind(lease.case_id)
@@ -632,6 +646,27 @@ impl Store for SqliteStore {
         .fetch_all(&self.reader)
         .await?;
         rows.iter().map(case_row).collect()
+    }
+
+    async fn design_rows(&self, sweep_id: i64) -> Result<Vec<DesignRow>, StoreError> {
+        let exists: Option<i64> = sqlx::query_scalar("SELECT id FROM sweeps WHERE id = ?")
+            .bind(sweep_id)
+            .fetch_optional(&self.reader)
+            .await?;
+        if exists.is_none() {
+            return Err(StoreError::NotFound {
+                what: "sweep",
+                id: sweep_id,
+            });
+        }
+        let rows = sqlx::query(&format!(
+            "{} WHERE c.sweep_id = ? AND c.state = 'completed' ORDER BY c.ordinal",
+            rows::DESIGN_ROWS
+        ))
+        .bind(sweep_id)
+        .fetch_all(&self.reader)
+        .await?;
+        Ok(rows.iter().map(rows::design_row).collect())
     }
 
     async fn case_head(&self, case_id: i64) -> Result<(CaseDetail, Option<i64>), StoreError> {

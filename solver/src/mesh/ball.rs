@@ -122,6 +122,20 @@ impl BallMesh {
     /// Meshes a ball of radius `radius` (m) with nominal element size `element_size` (m) and
     /// the given symmetry. Errors name the parameter.
     pub fn generate(layout: BallLayout, radius: f64, element_size: f64, symmetry: Symmetry) -> Result<Self, MeshError> {
+        Self::generate_with_wall_layers(layout, radius, element_size, symmetry, 2)
+    }
+
+    /// As [`BallMesh::generate`], with at least `min_wall_layers` (>= 2) element layers
+    /// through the wall of a hollow or cored ball: a thin wall resolved through its thickness
+    /// without refining the surface.
+    pub fn generate_with_wall_layers(
+        layout: BallLayout,
+        radius: f64,
+        element_size: f64,
+        symmetry: Symmetry,
+        min_wall_layers: usize,
+    ) -> Result<Self, MeshError> {
+        let min_layers = min_wall_layers.max(2);
         let spec = SphereMeshSpec {
             symmetry,
             ..SphereMeshSpec::half(radius, element_size)
@@ -147,7 +161,7 @@ impl BallMesh {
                     return bad("wall", wall, "thinner than radius / 1000");
                 }
                 let n = spec.cube_cells().max(4);
-                let layers = ((wall / element_size).round() as usize).max(2);
+                let layers = ((wall / element_size).round() as usize).max(min_layers);
                 let tol = 1e-9 * radius;
                 let mut nodes = NodeMerger::new(tol);
                 let (mut elements, mut tags) = (Vec::new(), Vec::new());
@@ -199,7 +213,7 @@ impl BallMesh {
                         reason: format!("core grid has {} face cells, the shell {n}", core.cube_cells),
                     });
                 }
-                let layers = ((wall / element_size).round() as usize).max(2);
+                let layers = ((wall / element_size).round() as usize).max(min_layers);
                 let tol = 1e-9 * radius;
                 let mut nodes = NodeMerger::new(tol);
                 let mut elements = Vec::new();

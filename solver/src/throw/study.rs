@@ -386,65 +386,116 @@ impl StudyReport {
         };
         let (kx, ky) = (find(x, "phase_map.x")?, find(y, "phase_map.y")?);
         let m = self.study.metric.as_str();
-        let mut xs: Vec<f64> = self.rows.iter().map(|r| r.case.values[kx].unwrap_or(0.0)).collect();
-        let mut ys: Vec<f64> = self.rows.iter().map(|r| r.case.values[ky].unwrap_or(0.0)).collect();
-        let uniq = |v: &mut Vec<f64>| {
-            v.sort_by(f64::total_cmp);
-            v.dedup();
-        };
-        uniq(&mut xs);
-        uniq(&mut ys);
-        let mut cells: BTreeMap<(usize, usize), f64> = BTreeMap::new();
-        for r in &self.rows {
-            let vx = r.case.values[kx].unwrap_or(0.0);
-            let vy = r.case.values[ky].unwrap_or(0.0);
-            let i = xs.iter().position(|&v| v == vx).unwrap_or(0);
-            let j = ys.iter().position(|&v| v == vy).unwrap_or(0);
-            let e = cells.entry((i, j)).or_insert(f64::NEG_INFINITY);
-            *e = e.max(r.metric(m));
-        }
-        let best = cells.values().copied().fold(0.0_f64, f64::max).max(1e-9);
-        let (cw, ch, pad) = (70.0, 36.0, 90.0);
-        let (w, h) = (pad + cw * xs.len() as f64 + 20.0, pad + ch * ys.len() as f64 + 40.0);
-        let mut s = format!(
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"11\">\n<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n"
-        );
-        s.push_str(&format!(
-            "<text x=\"10\" y=\"18\" font-size=\"13\">{}: best {m} over the other axes ({x} across, {y} down)</text>\n",
+        let points: Vec<(f64, f64, f64)> = self
+            .rows
+            .iter()
+            .map(|r| {
+                (
+                    r.case.values[kx].unwrap_or(0.0),
+                    r.case.values[ky].unwrap_or(0.0),
+                    r.metric(m),
+                )
+            })
+            .collect();
+        let title = format!(
+            "{}: best {m} over the other axes ({x} across, {y} down)",
             self.study.name
-        ));
-        for (i, &vx) in xs.iter().enumerate() {
-            s.push_str(&format!(
-                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{vx}</text>\n",
-                pad + cw * (i as f64 + 0.5),
-                pad - 8.0
-            ));
-        }
-        for (j, &vy) in ys.iter().enumerate() {
-            s.push_str(&format!(
-                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{vy}</text>\n",
-                pad - 8.0,
-                pad + ch * (j as f64 + 0.6)
-            ));
-            for i in 0..xs.len() {
-                let v = cells.get(&(i, j)).copied();
-                let (fill, text) = match v {
-                    Some(v) => {
-                        let f = (v / best).clamp(0.0, 1.0);
-                        let shade = (255.0 * (1.0 - 0.8 * f)) as u8;
-                        (format!("rgb({shade},{shade},255)"), format!("{v:.0}"))
-                    }
-                    None => ("#eeeeee".to_string(), "-".to_string()),
-                };
-                let (px, py) = (pad + cw * i as f64, pad + ch * j as f64);
-                s.push_str(&format!(
-                    "<rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{cw}\" height=\"{ch}\" fill=\"{fill}\" stroke=\"white\"/><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{text}</text>\n",
-                    px + cw / 2.0,
-                    py + ch * 0.6
-                ));
-            }
-        }
-        s.push_str("</svg>\n");
-        Ok(s)
+        );
+        Ok(heat_map_svg(&title, &points))
     }
+}
+
+/// The values of the study's axes ([`AXES`] order) that a scenario has: speed, angle, spin,
+/// the shell's modulus (`None` for a rigid ball), the wall of a hollow ball, and the core's
+/// radius, modulus (`None` for a rigid core) and density of a cored one (`None` where the
+/// geometry has no such value).
+pub fn axis_values(s: &Scenario) -> [Option<f64>; 8] {
+    let sp = &s.sphere;
+    let shell = (!sp.rigid).then_some(sp.shear_modulus);
+    let mut v = [
+        Some(s.impact.v0),
+        Some(s.impact.beta),
+        Some(s.impact.spin),
+        shell,
+        None,
+        None,
+        None,
+        None,
+    ];
+    match sp.geometry {
+        BallGeometry::Solid => {}
+        BallGeometry::Hollow { wall_thickness, .. } => v[4] = Some(wall_thickness),
+        BallGeometry::Cored { core_radius, core } => {
+            v[5] = Some(core_radius);
+            v[6] = match core {
+                CoreMaterial::Elastomer { shear_modulus, .. } => Some(shear_modulus),
+                CoreMaterial::Rigid { .. } => None,
+            };
+            v[7] = Some(core.density());
+        }
+    }
+    v
+}
+
+/// A heat map of `(x, y, value)` points as SVG: one cell per distinct (x, y) pair holding
+/// the largest value of its points, written in; shaded by value over the largest.
+pub fn heat_map_svg(title: &str, points: &[(f64, f64, f64)]) -> String {
+    let uniq = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let xs = uniq(points.iter().map(|p| p.0).collect());
+    let ys = uniq(points.iter().map(|p| p.1).collect());
+    let mut cells: BTreeMap<(usize, usize), f64> = BTreeMap::new();
+    for &(vx, vy, value) in points {
+        let i = xs.iter().position(|&v| v == vx).unwrap_or(0);
+        let j = ys.iter().position(|&v| v == vy).unwrap_or(0);
+        let e = cells.entry((i, j)).or_insert(f64::NEG_INFINITY);
+        *e = e.max(value);
+    }
+    let best = cells.values().copied().fold(0.0_f64, f64::max).max(1e-9);
+    let (cw, ch, pad) = (70.0, 36.0, 90.0);
+    let (w, h) = (pad + cw * xs.len() as f64 + 20.0, pad + ch * ys.len() as f64 + 40.0);
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"11\">\n<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n"
+    );
+    s.push_str(&format!(
+        "<text x=\"10\" y=\"18\" font-size=\"13\">{}</text>\n",
+        title.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    ));
+    for (i, &vx) in xs.iter().enumerate() {
+        s.push_str(&format!(
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{vx}</text>\n",
+            pad + cw * (i as f64 + 0.5),
+            pad - 8.0
+        ));
+    }
+    for (j, &vy) in ys.iter().enumerate() {
+        s.push_str(&format!(
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{vy}</text>\n",
+            pad - 8.0,
+            pad + ch * (j as f64 + 0.6)
+        ));
+        for i in 0..xs.len() {
+            let v = cells.get(&(i, j)).copied();
+            let (fill, text) = match v {
+                Some(v) => {
+                    let f = (v / best).clamp(0.0, 1.0);
+                    let shade = (255.0 * (1.0 - 0.8 * f)) as u8;
+                    let text = if v.fract() == 0.0 { format!("{v:.0}") } else { format!("{v:.3}") };
+                    (format!("rgb({shade},{shade},255)"), text)
+                }
+                None => ("#eeeeee".to_string(), "-".to_string()),
+            };
+            let (px, py) = (pad + cw * i as f64, pad + ch * j as f64);
+            s.push_str(&format!(
+                "<rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{cw}\" height=\"{ch}\" fill=\"{fill}\" stroke=\"white\"/><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{text}</text>\n",
+                px + cw / 2.0,
+                py + ch * 0.6
+            ));
+        }
+    }
+    s.push_str("</svg>\n");
+    s
 }
