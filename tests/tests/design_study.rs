@@ -89,7 +89,7 @@ async fn a_design_study_is_queued_stored_and_ranked() {
     assert_eq!(created["cases"], 16);
     let id = created["id"].as_i64().unwrap();
     let s = wait_finished(&c, &base, id, Duration::from_secs(300)).await;
-    assert_eq!(s["completed"], 16, "{s}");
+    assert_eq!(s["counts"]["completed"], 16, "{s}");
 
     let ranking = get_json(&c, &format!("{base}/api/sweeps/{id}/ranking?metric=skip_count")).await;
     assert_eq!(ranking["metric"], "skip_count");
