@@ -753,8 +753,13 @@ pub fn ranking_text(r: &Ranking) -> String {
     for a in &r.varying {
         out.push_str(&format!(" {:>14}", a));
     }
-    out.push_str("  skips  range (m)  energy left  end           ");
-    out.push_str(&format!("{:>12}\n", r.metric));
+    // The value's own column, unless it is one the throw's columns show.
+    let own = !matches!(r.metric.as_str(), "skip_count" | "range" | "energy_left");
+    out.push_str("  skips  range (m)  energy left  end");
+    if own {
+        out.push_str(&format!("           {:>12}", r.metric));
+    }
+    out.push('\n');
     for row in &r.rows {
         out.push_str(&format!("{:>4}  {:>4}  {:<8}", row.rank, row.case_id, row.geometry));
         for a in &r.varying {
@@ -773,7 +778,12 @@ pub fn ranking_text(r: &Ranking) -> String {
             )),
             None => out.push_str(&format!("  {:>5}  {:>9}  {:>11}  {:<12}  ", "-", "-", "-", "-")),
         }
-        out.push_str(&format!("{:>12}\n", format!("{:.6}", row.value).trim_end_matches('0').trim_end_matches('.')));
+        if own {
+            out.push_str(&format!("{:>12}", format!("{:.6e}", row.value)));
+        }
+        let trimmed = out.trim_end_matches(' ').len();
+        out.truncate(trimmed);
+        out.push('\n');
     }
     if let Some(b) = &r.best {
         out.push_str(b);
