@@ -108,12 +108,12 @@ impl ThrowSettings {
 /// Reads the `[throw]` table; every error names its field (`throw.max_skips`).
 pub fn parse_throw(v: &Value) -> Result<ThrowSettings, FieldError> {
     let m = sweep::object(v, "throw")?;
-    sweep::reject_unknown(
-        m,
-        "throw",
-        &["max_skips", "min_landing_angle", "min_speed", "air_drag"],
-    )?;
-    let num = |key: &str| m.get(key).map(|v| sweep::number(v, &format!("throw.{key}"))).transpose();
+    sweep::reject_unknown(m, "throw", &["max_skips", "min_landing_angle", "min_speed", "air_drag"])?;
+    let num = |key: &str| {
+        m.get(key)
+            .map(|v| sweep::number(v, &format!("throw.{key}")))
+            .transpose()
+    };
     let settings = ThrowSettings {
         max_skips: m
             .get("max_skips")
@@ -201,45 +201,18 @@ pub fn parse_axes(g: &Map<String, Value>, grid: &mut Grid) -> Result<(), FieldEr
 }
 
 fn spin_value(v: &Value, field: &str) -> Result<f64, FieldError> {
-    let x = sweep::number(v, field)?;
-    if x.abs() <= 1e4 {
-        Ok(x)
-    } else {
-        Err(FieldError::new(
-            field,
-            format!("{} is out of range: the spin must satisfy |w| <= 1e4 rad/s", sweep::readable(x)),
-        ))
-    }
+    let what = "the spin must satisfy |w| <= 1e4 rad/s";
+    sweep::in_range(sweep::number(v, field)?, field, -1e4, 1e4, what)
 }
 
 fn length_value(v: &Value, field: &str) -> Result<f64, FieldError> {
-    let x = sweep::number(v, field)?;
-    if x > 0.0 && x <= 1.0 {
-        Ok(x)
-    } else {
-        Err(FieldError::new(
-            field,
-            format!(
-                "{} is out of range: a length in m, 0 < x <= 1 (and within the ball's own limits)",
-                sweep::readable(x)
-            ),
-        ))
-    }
+    let what = "a length in m, 0 < x <= 1 (and within the ball's own limits)";
+    sweep::in_range(sweep::number(v, field)?, field, f64::MIN_POSITIVE, 1.0, what)
 }
 
 fn density_value(v: &Value, field: &str) -> Result<f64, FieldError> {
-    let x = sweep::number(v, field)?;
-    if (10.0..=3.0e4).contains(&x) {
-        Ok(x)
-    } else {
-        Err(FieldError::new(
-            field,
-            format!(
-                "{} is out of range: the core's density must satisfy 10 <= rho <= 3e4 kg/m^3",
-                sweep::readable(x)
-            ),
-        ))
-    }
+    let what = "the core's density must satisfy 10 <= rho <= 3e4 kg/m^3";
+    sweep::in_range(sweep::number(v, field)?, field, 10.0, 3.0e4, what)
 }
 
 /// Whether the grid has any design axis (then its cases are expanded by [`variants`]).
@@ -288,9 +261,9 @@ impl Variant {
                 parts.push(format!("hollow ball (wall {wall_thickness} m)"));
             }
             Some(BallGeometry::Cored { core_radius, core }) => parts.push(match core {
-                CoreMaterial::Elastomer { shear_modulus, density } => format!(
-                    "cored ball (core radius {core_radius} m, G {shear_modulus} Pa, density {density} kg/m^3)"
-                ),
+                CoreMaterial::Elastomer { shear_modulus, density } => {
+                    format!("cored ball (core radius {core_radius} m, G {shear_modulus} Pa, density {density} kg/m^3)")
+                }
                 CoreMaterial::Rigid { density } => {
                     format!("cored ball (rigid core, radius {core_radius} m, density {density} kg/m^3)")
                 }
@@ -462,18 +435,10 @@ pub fn throw_series(report: &ThrowReport) -> Value {
     let mut v = serde_json::to_value(report).unwrap_or(Value::Null);
     if let Value::Object(m) = &mut v {
         m.remove("scenario");
-        if let Some(Value::Array(path)) = m.get_mut("trajectory") {
-            let n = path.len();
-            if n > MAX_TRAJECTORY_SAMPLES {
-                let stride = (n - 1).div_ceil(MAX_TRAJECTORY_SAMPLES - 1);
-                let kept: Vec<Value> = std::mem::take(path)
-                    .into_iter()
-                    .enumerate()
-                    .filter(|(i, _)| i % stride == 0 || *i + 1 == n)
-                    .map(|(_, p)| p)
-                    .collect();
-                *path = kept;
-            }
+        if let Some(path) = m.remove("trajectory") {
+            let mut columns = serde_json::json!({ "trajectory": path });
+            crate::solver_model::thin_series(&mut columns, MAX_TRAJECTORY_SAMPLES);
+            m.insert("trajectory".into(), columns["trajectory"].take());
         }
     }
     serde_json::json!({ "throw": v })
@@ -636,7 +601,10 @@ fn design_of(p: &DesignPoint) -> BTreeMap<String, f64> {
 pub fn varying_axes(points: &[&DesignPoint]) -> Vec<usize> {
     (0..AXES.len())
         .filter(|&k| {
-            let mut seen: Vec<u64> = points.iter().map(|p| p.values[k].map_or(u64::MAX, f64::to_bits)).collect();
+            let mut seen: Vec<u64> = points
+                .iter()
+                .map(|p| p.values[k].map_or(u64::MAX, f64::to_bits))
+                .collect();
             seen.sort_unstable();
             seen.dedup();
             seen.len() > 1
@@ -655,8 +623,7 @@ pub fn rank(
     limit: usize,
 ) -> Result<Ranking, FieldError> {
     check_metric(metric)?;
-    let mut with: Vec<(&DesignPoint, f64)> =
-        points.iter().filter_map(|p| p.value(metric).map(|v| (p, v))).collect();
+    let mut with: Vec<(&DesignPoint, f64)> = points.iter().filter_map(|p| p.value(metric).map(|v| (p, v))).collect();
     if with.is_empty() && !points.is_empty() {
         let why = if THROW_METRICS.contains(&metric) {
             "it is a throw's metric and the sweep has no throws (give it a [throw] table)"
@@ -676,7 +643,10 @@ pub fn rank(
             Order::Asc => va.total_cmp(vb),
         };
         let second = tie.map_or(std::cmp::Ordering::Equal, |t| {
-            let (x, y) = (a.value(t).unwrap_or(f64::NEG_INFINITY), b.value(t).unwrap_or(f64::NEG_INFINITY));
+            let (x, y) = (
+                a.value(t).unwrap_or(f64::NEG_INFINITY),
+                b.value(t).unwrap_or(f64::NEG_INFINITY),
+            );
             y.total_cmp(&x)
         });
         primary.then(second).then(a.ordinal.cmp(&b.ordinal))
@@ -931,17 +901,59 @@ mod tests {
     #[test]
     fn ranking_and_maps() {
         let p = [
-            point(1, [Some(10.0), Some(5.0), Some(0.0), Some(1e5), None, None, None, None], 3, 10.0),
-            point(2, [Some(20.0), Some(5.0), Some(0.0), Some(1e5), Some(0.004), None, None, None], 7, 30.0),
-            point(3, [Some(20.0), Some(5.0), Some(0.0), Some(1e5), None, None, None, None], 7, 40.0),
-            point(4, [Some(10.0), Some(10.0), Some(0.0), Some(1e5), Some(0.004), None, None, None], 1, 2.0),
+            point(
+                1,
+                [Some(10.0), Some(5.0), Some(0.0), Some(1e5), None, None, None, None],
+                3,
+                10.0,
+            ),
+            point(
+                2,
+                [
+                    Some(20.0),
+                    Some(5.0),
+                    Some(0.0),
+                    Some(1e5),
+                    Some(0.004),
+                    None,
+                    None,
+                    None,
+                ],
+                7,
+                30.0,
+            ),
+            point(
+                3,
+                [Some(20.0), Some(5.0), Some(0.0), Some(1e5), None, None, None, None],
+                7,
+                40.0,
+            ),
+            point(
+                4,
+                [
+                    Some(10.0),
+                    Some(10.0),
+                    Some(0.0),
+                    Some(1e5),
+                    Some(0.004),
+                    None,
+                    None,
+                    None,
+                ],
+                1,
+                2.0,
+            ),
         ];
         let r = rank(9, "s", &p, "skip_count", Order::Desc, 3).unwrap();
         let ids: Vec<i64> = r.rows.iter().map(|r| r.case_id).collect();
         assert_eq!(ids, [3, 2, 1]);
         assert_eq!(r.ranked, 4);
         assert_eq!(r.varying, ["v0", "beta", "wall_thickness"]);
-        assert!(r.best.as_deref().unwrap().contains("case 3, a solid ball"), "{:?}", r.best);
+        assert!(
+            r.best.as_deref().unwrap().contains("case 3, a solid ball"),
+            "{:?}",
+            r.best
+        );
         let asc = rank(9, "s", &p, "range", Order::Asc, 10).unwrap();
         assert_eq!(asc.rows[0].case_id, 4);
         assert_eq!(rank(9, "s", &p, "skips", Order::Desc, 3).unwrap_err().field, "metric");
@@ -951,7 +963,10 @@ mod tests {
         assert_eq!((m.xs.clone(), m.ys.clone()), (vec![10.0, 20.0], vec![5.0, 10.0]));
         assert_eq!(m.cells, vec![vec![Some(3.0), Some(7.0)], vec![Some(1.0), None]]);
         assert_eq!(m.cases[0][1], Some(2), "the first of equal values is kept");
-        assert_eq!(design_map(9, "s", &p, "skip_count", "v0", "wall").unwrap_err().field, "y");
+        assert_eq!(
+            design_map(9, "s", &p, "skip_count", "v0", "wall").unwrap_err().field,
+            "y"
+        );
         assert!(design_map_svg(&m).contains(">7</text>"));
         assert!(ranking_text(&r).contains("best design by skip_count: case 3"));
     }
@@ -976,8 +991,15 @@ mod tests {
         assert_eq!(v[0].geometry, Some(BallGeometry::Solid));
         assert_eq!(v[3].spin, Some(0.0));
         assert_eq!(v[4].spin, Some(50.0));
-        assert!(v[3].label().contains("rigid core, radius 0.01 m, density 7800"), "{}", v[3].label());
-        assert_eq!(v[1].grid_field("scenario.sphere.geometry.wall_thickness"), Some("grid.wall_thickness"));
+        assert!(
+            v[3].label().contains("rigid core, radius 0.01 m, density 7800"),
+            "{}",
+            v[3].label()
+        );
+        assert_eq!(
+            v[1].grid_field("scenario.sphere.geometry.wall_thickness"),
+            Some("grid.wall_thickness")
+        );
         let mut over = Map::new();
         over.insert("impact".into(), serde_json::json!({"spin": 3.0}));
         assert_eq!(variants(&grid, &over, &Map::new()).unwrap_err().field, "grid.spin");

@@ -132,11 +132,13 @@ impl CaseRunner for SolverModel {
             progress: Some(progress),
         };
         let failed = |e: SolverRunError| match e {
-            SolverRunError::Cancelled { time } if stopped_at.load(Ordering::Relaxed) > 0 => RunError::permanent(format!(
-                "stopped at t = {time:.4e} s after {} steps: the limit is {STEP_BUDGET_FACTOR} x the estimated {} steps + {STEP_BUDGET_SLACK}",
-                stopped_at.load(Ordering::Relaxed),
-                estimate.steps
-            )),
+            SolverRunError::Cancelled { time } if stopped_at.load(Ordering::Relaxed) > 0 => {
+                RunError::permanent(format!(
+                    "stopped at t = {time:.4e} s after {} steps: the limit is {STEP_BUDGET_FACTOR} x the estimated {} steps + {STEP_BUDGET_SLACK}",
+                    stopped_at.load(Ordering::Relaxed),
+                    estimate.steps
+                ))
+            }
             SolverRunError::Cancelled { .. } => RunError::Cancelled,
             other => RunError::permanent(other.to_string()),
         };

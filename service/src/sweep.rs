@@ -496,7 +496,7 @@ pub fn readable(x: f64) -> String {
     }
 }
 
-fn in_range(x: f64, field: &str, lo: f64, hi: f64, what: &str) -> Result<f64, FieldError> {
+pub(crate) fn in_range(x: f64, field: &str, lo: f64, hi: f64, what: &str) -> Result<f64, FieldError> {
     if x >= lo && x <= hi {
         Ok(x)
     } else {
@@ -597,7 +597,11 @@ pub(crate) fn shear_value(v: &Value, field: &str) -> Result<f64, FieldError> {
     )
 }
 
-pub(crate) fn list(v: &Value, field: &str, each: fn(&Value, &str) -> Result<f64, FieldError>) -> Result<Vec<f64>, FieldError> {
+pub(crate) fn list(
+    v: &Value,
+    field: &str,
+    each: fn(&Value, &str) -> Result<f64, FieldError>,
+) -> Result<Vec<f64>, FieldError> {
     let a = v
         .as_array()
         .ok_or_else(|| FieldError::new(field, format!("expected a list of numbers, got {}", json_kind(v))))?;
@@ -940,7 +944,11 @@ mod tests {
             "550cabca061356201a6c1d56fa8496e4e0c6b753dc5c776eaf7475fcca8a6e99"
         );
         for c in &t7.cases {
-            assert!(!c.input.contains("\"throw\"") && !c.input.contains("\"geometry\""), "{}", c.input);
+            assert!(
+                !c.input.contains("\"throw\"") && !c.input.contains("\"geometry\""),
+                "{}",
+                c.input
+            );
         }
         let spec = serde_json::to_value(&t7.spec).unwrap();
         assert!(spec.get("throw").is_none() && spec["grid"].is_null(), "{spec}");
@@ -959,7 +967,10 @@ mod tests {
         let c = &s.cases[1].case;
         assert_eq!(c.throw.unwrap().max_skips, 7);
         assert_eq!(c.scenario["impact"]["spin"], serde_json::json!(0.0));
-        assert_eq!(c.scenario["sphere"]["geometry"]["wall_thickness"], serde_json::json!(0.004));
+        assert_eq!(
+            c.scenario["sphere"]["geometry"]["wall_thickness"],
+            serde_json::json!(0.004)
+        );
         assert!(s.cases[0].case.scenario["sphere"].get("geometry").is_none());
         assert_eq!(s.cases[2].case.scenario["impact"]["spin"], serde_json::json!(50.0));
         let other = from_json(&text.replace("\"max_skips\": 7", "\"max_skips\": 8"), &m, &l).unwrap();
@@ -967,13 +978,29 @@ mod tests {
         let single = from_json(&text.replace("\"throw\": {\"max_skips\": 7},", ""), &m, &l).unwrap();
         assert_ne!(s.cases[0].input_hash, single.cases[0].input_hash);
         let bad = [
-            (r#""throw": {"max_skips": 7}"#, r#""throw": {"min_speed": -1}"#, "throw.min_speed"),
+            (
+                r#""throw": {"max_skips": 7}"#,
+                r#""throw": {"min_speed": -1}"#,
+                "throw.min_speed",
+            ),
             (r#""model": "rom""#, r#""model": "cel""#, "throw"),
-            (r#""wall_thickness": [0.004]"#, r#""wall_thickness": [0.0001]"#, "grid.wall_thickness"),
+            (
+                r#""wall_thickness": [0.004]"#,
+                r#""wall_thickness": [0.0001]"#,
+                "grid.wall_thickness",
+            ),
             (r#""solid": true"#, r#""solid": 1"#, "grid.solid"),
-            (r#""solid": true"#, r#""core_shear_modulus": [1e6]"#, "grid.core_shear_modulus"),
+            (
+                r#""solid": true"#,
+                r#""core_shear_modulus": [1e6]"#,
+                "grid.core_shear_modulus",
+            ),
             (r#""solid": true"#, r#""core_radius": [0.01]"#, "grid.core_density"),
-            (r#""solid": true"#, r#""core_radius": [0.01], "core_density": [5]"#, "grid.core_density[0]"),
+            (
+                r#""solid": true"#,
+                r#""core_radius": [0.01], "core_density": [5]"#,
+                "grid.core_density[0]",
+            ),
         ];
         for (from, to, field) in bad {
             let e = from_json(&text.replace(from, to), &m, &l).unwrap_err();

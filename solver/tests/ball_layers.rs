@@ -413,28 +413,30 @@ fn plate_force(ball: BallMesh, material: Elastomer, delta: f64, omega1: f64) -> 
 #[test]
 #[ignore]
 fn thin_shell_between_plates_follows_reissner() {
-    let knob = |name: &str, default: f64| -> f64 {
-        std::env::var(name)
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(default)
-    };
+    let knob =
+        |name: &str, default: f64| -> f64 { std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default) };
     let divisions = knob("RICOCHET_SHELL_DIVISIONS", 16.0);
     let layers = knob("RICOCHET_SHELL_WALL_LAYERS", 2.0) as usize;
-    let t = 0.1 * R;
+    let t = knob("RICOCHET_SHELL_T_OVER_R", 0.1) * R;
     let delta = knob("RICOCHET_SHELL_DELTA_OVER_T", 0.2) * t;
     let m = elastic();
     let g = m.model.instantaneous_shear_modulus();
     let e = 2.0 * g * (1.0 + NU);
     let reissner = 4.0 * e * t * t * delta / (R * (3.0 * (1.0 - NU * NU)).sqrt());
     let omega1 = exact_n2_frequency(R - t, R, &m);
-    let ball =
-        BallMesh::generate_with_wall_layers(BallLayout::Hollow { wall: t }, R, R / divisions, Symmetry::PlaneZ, layers)
-            .unwrap();
+    let ball = BallMesh::generate_with_wall_layers(
+        BallLayout::Hollow { wall: t },
+        R,
+        R / divisions,
+        Symmetry::PlaneZ,
+        layers,
+    )
+    .unwrap();
     let layers = ball.wall_layers;
     let (f, inner) = plate_force(ball, m, delta, omega1);
     println!(
-        "t/R 0.1, delta/t {}, h R/{divisions}, {layers} layers through the wall: FE {f:.4e} N, Reissner {reissner:.4e} N, ratio {:.3}; inner pole deflection / delta {:.3}",
+        "t/R {}, delta/t {}, h R/{divisions}, {layers} layers through the wall: FE {f:.4e} N, Reissner {reissner:.4e} N, ratio {:.3}; inner pole deflection / delta {:.3}",
+        t / R,
         delta / t,
         f / reissner,
         inner / delta

@@ -49,7 +49,10 @@ async fn get(c: &reqwest::Client, url: &str) -> (u16, Option<String>, String) {
 /// The error body of a 4xx answer: (status, field).
 async fn error_of(c: &reqwest::Client, url: &str) -> (u16, String) {
     let (status, ctype, body) = get(c, url).await;
-    assert!(ctype.as_deref().is_some_and(|t| t.starts_with("application/json")), "{url}: {ctype:?}");
+    assert!(
+        ctype.as_deref().is_some_and(|t| t.starts_with("application/json")),
+        "{url}: {ctype:?}"
+    );
     let v: Value = serde_json::from_str(&body).unwrap();
     (status, v["error"]["field"].as_str().unwrap_or("").to_owned())
 }
@@ -64,12 +67,18 @@ async fn a_design_study_is_queued_stored_and_ranked() {
     let bad = [
         (json!({"scenario": {"model": "synthetic"}}), "throw"),
         (json!({"throw": {"max_skips": 0}}), "throw.max_skips"),
-        (json!({"throw": {"air_drag": {"drag_coefficient": 9.0}}}), "throw.air_drag.drag_coefficient"),
+        (
+            json!({"throw": {"air_drag": {"drag_coefficient": 9.0}}}),
+            "throw.air_drag.drag_coefficient",
+        ),
         (json!({"throw": {"bounces": 3}}), "throw.bounces"),
         (json!({"grid": {"wall_thickness": [0.03]}}), "grid.wall_thickness"),
         (json!({"grid": {"spin": [0.0, 2e5]}}), "grid.spin[1]"),
         (json!({"grid": {"core_density": [1000.0]}}), "grid.core_density"),
-        (json!({"grid": {"wall_thickness": [], "solid": true}}), "grid.wall_thickness"),
+        (
+            json!({"grid": {"wall_thickness": [], "solid": true}}),
+            "grid.wall_thickness",
+        ),
     ];
     for (patch, field) in bad {
         let mut s = study();
@@ -96,7 +105,12 @@ async fn a_design_study_is_queued_stored_and_ranked() {
     assert_eq!(ranking["ranked"], 16);
     let rows = ranking["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 16);
-    let varying: Vec<&str> = ranking["varying"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    let varying: Vec<&str> = ranking["varying"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
     assert_eq!(varying, ["v0", "beta", "shear_modulus", "wall_thickness"]);
     let key = |r: &Value| {
         (
@@ -106,7 +120,11 @@ async fn a_design_study_is_queued_stored_and_ranked() {
     };
     for (k, pair) in rows.windows(2).enumerate() {
         let (a, b) = (key(&pair[0]), key(&pair[1]));
-        assert!(a.0 > b.0 || (a.0 == b.0 && a.1 >= b.1), "rows {k}, {}: {a:?} before {b:?}", k + 1);
+        assert!(
+            a.0 > b.0 || (a.0 == b.0 && a.1 >= b.1),
+            "rows {k}, {}: {a:?} before {b:?}",
+            k + 1
+        );
         assert_eq!(pair[0]["rank"], k + 1);
     }
     let counts: std::collections::BTreeSet<u64> = rows.iter().map(|r| key(r).0).collect();
@@ -114,7 +132,10 @@ async fn a_design_study_is_queued_stored_and_ranked() {
     assert!(counts.iter().next_back().copied().unwrap() >= 10, "{counts:?}");
     let hollow = rows.iter().filter(|r| r["geometry"] == "hollow").count();
     assert_eq!(hollow, 8);
-    assert!(rows.iter().all(|r| (r["geometry"] == "hollow") == r["design"].get("wall_thickness").is_some()));
+    assert!(
+        rows.iter()
+            .all(|r| (r["geometry"] == "hollow") == r["design"].get("wall_thickness").is_some())
+    );
 
     // Every stored throw is the throw of the case's own stored input.
     for r in rows {
@@ -140,13 +161,25 @@ async fn a_design_study_is_queued_stored_and_ranked() {
 
     // By range, and smallest first.
     let by_range = get_json(&c, &format!("{base}/api/sweeps/{id}/ranking?metric=range&limit=5")).await;
-    let ranges: Vec<f64> = by_range["rows"].as_array().unwrap().iter().map(|r| r["value"].as_f64().unwrap()).collect();
+    let ranges: Vec<f64> = by_range["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["value"].as_f64().unwrap())
+        .collect();
     assert_eq!(ranges.len(), 5);
     assert!(ranges.windows(2).all(|w| w[0] >= w[1]), "{ranges:?}");
     let longest = rows.iter().map(|r| key(r).1).fold(f64::MIN, f64::max);
     assert_eq!(ranges[0], longest);
-    let asc = get_json(&c, &format!("{base}/api/sweeps/{id}/ranking?metric=skip_count&order=asc&limit=1")).await;
-    assert_eq!(asc["rows"][0]["value"].as_f64(), Some(*counts.iter().next().unwrap() as f64));
+    let asc = get_json(
+        &c,
+        &format!("{base}/api/sweeps/{id}/ranking?metric=skip_count&order=asc&limit=1"),
+    )
+    .await;
+    assert_eq!(
+        asc["rows"][0]["value"].as_f64(),
+        Some(*counts.iter().next().unwrap() as f64)
+    );
     let (status, ctype, csv) = get(&c, &format!("{base}/api/sweeps/{id}/ranking?format=csv")).await;
     assert_eq!(status, 200);
     assert!(ctype.unwrap().starts_with("text/csv"));
@@ -198,8 +231,14 @@ async fn a_design_study_is_queued_stored_and_ranked() {
     let (status, _, page) = get(&c, &format!("{base}/sweeps/{id}")).await;
     assert_eq!(status, 200);
     assert!(page.contains("<table id=\"ranking\">"), "{page}");
-    assert!(page.contains(&format!("id=\"best-design\" data-case=\"{best}\"")), "{page}");
-    assert!(page.contains(&format!("data-rank=\"1\" data-case=\"{best}\"")), "{page}");
+    assert!(
+        page.contains(&format!("id=\"best-design\" data-case=\"{best}\"")),
+        "{page}"
+    );
+    assert!(
+        page.contains(&format!("data-rank=\"1\" data-case=\"{best}\"")),
+        "{page}"
+    );
     assert!(page.contains("/design-map?x=v0&amp;y=beta&amp;format=svg"), "{page}");
 
     // Again: every result reused, throws and all.

@@ -29,11 +29,15 @@ pub fn routes<S: Store>() -> Router<AppState<S>> {
         .route("/api/sweeps/{id}/design-map", get(design_map::<S>))
 }
 
-/// The sweep's name and its completed cases as designs.
-async fn load<S: Store>(st: &AppState<S>, id: i64) -> Result<(String, Vec<DesignPoint>), ApiError> {
+/// The sweep's name and its completed cases as designs; with `throws_only`, none unless
+/// some case is a throw (the inputs are then not parsed).
+async fn load<S: Store>(st: &AppState<S>, id: i64, throws_only: bool) -> Result<(String, Vec<DesignPoint>), ApiError> {
     let sweep = st.store.sweep(id).await?;
-    let cases = st.cache.cases(&st.store, id, super::read_cache::Use::Metrics).await?;
     let rows = st.store.design_rows(id).await?;
+    if throws_only && !rows.iter().any(|r| r.throw.is_some()) {
+        return Ok((sweep.name, Vec::new()));
+    }
+    let cases = st.cache.cases(&st.store, id, super::read_cache::Use::Metrics).await?;
     let points = design::points(&cases, &rows).map_err(|e| {
         ApiError::new(
             StatusCode::INTERNAL_SERVER_ERROR,
@@ -64,6 +68,19 @@ fn limit(q: &HashMap<String, String>) -> Result<usize, ApiError> {
                 format!("{s:?}: expected an integer from 1 to {MAX_LIMIT}"),
             ))),
         },
+    }
+}
+
+/// Whether `format` asks for `other` rather than json (the default); a 400 naming `format`
+/// for anything else.
+fn other_format(q: &HashMap<String, String>, other: &str) -> Result<bool, ApiError> {
+    match q.get("format").map(String::as_str) {
+        None | Some("json") => Ok(false),
+        Some(f) if f == other => Ok(true),
+        Some(f) => Err(ApiError::bad_request(FieldError::new(
+            "format",
+            format!("{f:?}: expected json or {other}"),
+        ))),
     }
 }
 
@@ -129,17 +146,8 @@ pub async fn ranking<S: Store>(
     design::check_metric(metric).map_err(ApiError::bad_request)?;
     let order = Order::parse(q.get("order").map(String::as_str)).map_err(ApiError::bad_request)?;
     let n = limit(&q)?;
-    let csv = match q.get("format").map(String::as_str) {
-        None | Some("json") => false,
-        Some("csv") => true,
-        Some(other) => {
-            return Err(ApiError::bad_request(FieldError::new(
-                "format",
-                format!("{other:?}: expected json or csv"),
-            )));
-        }
-    };
-    let (name, points) = load(&st, id).await?;
+    let csv = other_format(&q, "csv")?;
+    let (name, points) = load(&st, id, false).await?;
     let r = design::rank(id, &name, &points, metric, order, n).map_err(metric_error)?;
     if csv {
         return Ok((
@@ -189,17 +197,8 @@ pub async fn design_map<S: Store>(
     design::check_metric(metric).map_err(ApiError::bad_request)?;
     design::axis_index(x, "x").map_err(ApiError::bad_request)?;
     design::axis_index(y, "y").map_err(ApiError::bad_request)?;
-    let svg = match q.get("format").map(String::as_str) {
-        None | Some("json") => false,
-        Some("svg") => true,
-        Some(other) => {
-            return Err(ApiError::bad_request(FieldError::new(
-                "format",
-                format!("{other:?}: expected json or svg"),
-            )));
-        }
-    };
-    let (name, points) = load(&st, id).await?;
+    let svg = other_format(&q, "svg")?;
+    let (name, points) = load(&st, id, false).await?;
     let map: DesignMap = design::design_map(id, &name, &points, metric, x, y).map_err(|e| {
         if e.field == "metric" {
             metric_error(e)
@@ -224,7 +223,7 @@ pub const PAGE_ROWS: usize = 20;
 /// The design section of a sweep's page: the ranked table by skip count and the design maps,
 /// for a sweep with throws (empty otherwise).
 pub(crate) async fn page_section<S: Store>(st: &AppState<S>, id: i64) -> Result<String, ApiError> {
-    let (name, points) = load(st, id).await?;
+    let (name, points) = load(st, id, true).await?;
     if !points.iter().any(|p| p.throw.is_some()) {
         return Ok(String::new());
     }
@@ -233,7 +232,11 @@ pub(crate) async fn page_section<S: Store>(st: &AppState<S>, id: i64) -> Result<
     let mut b = String::from("<h2>Design ranking</h2>");
     if let Some(best) = &r.best {
         let case = r.rows.first().map_or(0, |row| row.case_id);
-        let _ = write!(b, "<p id=\"best-design\" data-case=\"{case}\"><strong>{}</strong></p>", escape(best));
+        let _ = write!(
+            b,
+            "<p id=\"best-design\" data-case=\"{case}\"><strong>{}</strong></p>",
+            escape(best)
+        );
     }
     let _ = write!(
         b,
@@ -254,7 +257,11 @@ pub(crate) async fn page_section<S: Store>(st: &AppState<S>, id: i64) -> Result<
             row.rank, row.case_id, row.rank, row.case_id, row.case_id, row.geometry
         );
         for a in &r.varying {
-            let _ = write!(b, "<td>{}</td>", row.design.get(a).map_or("–".to_owned(), |v| v.to_string()));
+            let _ = write!(
+                b,
+                "<td>{}</td>",
+                row.design.get(a).map_or("–".to_owned(), |v| v.to_string())
+            );
         }
         match &row.throw {
             Some(t) => {

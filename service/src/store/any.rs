@@ -3,8 +3,8 @@
 //! delegates every [`Store`] method, so the worker pool, the API and the CLI stay generic
 //! over `S: Store` and there is one code path for both backends.
 use super::{
-    CancelSummary, CaseDetail, CaseRow, Claim, DesignRow, HeartbeatAck, Lease, PostgresStore, SqliteStore, StateCounts, Store,
-    StoreError, SweepCreated, SweepSummary, WorkerInfo, WorkerRow,
+    CancelSummary, CaseDetail, CaseRow, Claim, DesignRow, HeartbeatAck, Lease, PostgresStore, SqliteStore, StateCounts,
+    Store, StoreError, SweepCreated, SweepSummary, WorkerInfo, WorkerRow,
 };
 use crate::lease::{AfterFailure, QueuePolicy};
 use crate::model::CaseOutput;

@@ -44,8 +44,8 @@ use sqlx::{ConnectOptions, Connection, PgConnection, PgPool, Row};
 use super::rows::{self, case_row, sweep_summary, u32_of, u64_of};
 use super::series_pieces;
 use super::{
-    CancelSummary, CaseDetail, CaseRow, Claim, DesignRow, HeartbeatAck, Lease, StateCounts, Store, StoreError, SweepCreated,
-    SweepSummary, WorkerInfo, WorkerRow,
+    CancelSummary, CaseDetail, CaseRow, Claim, DesignRow, HeartbeatAck, Lease, StateCounts, Store, StoreError,
+    SweepCreated, SweepSummary, WorkerInfo, WorkerRow,
 };
 use crate::lease::{AfterFailure, CaseState, QueuePolicy, new_token};
 use crate::model::CaseOutput;
@@ -747,16 +747,9 @@ impl Store for PostgresStore {
     }
 
     async fn design_rows(&self, sweep_id: i64) -> Result<Vec<DesignRow>, StoreError> {
-        let exists: Option<i64> = sqlx::query_scalar("SELECT id FROM sweeps WHERE id = $1")
-            .bind(sweep_id)
-            .fetch_optional(&self.pool)
-            .await?;
-        if exists.is_none() {
-            return Err(StoreError::NotFound {
-                what: "sweep",
-                id: sweep_id,
-            });
-        }
+        // As for the cases, a sweep without completed cases is an empty list, an unknown one
+        // is not found.
+        self.sweep(sweep_id).await?;
         let rows = sqlx::query(&format!(
             "{} WHERE c.sweep_id = $1 AND c.state = 'completed' ORDER BY c.ordinal",
             rows::DESIGN_ROWS

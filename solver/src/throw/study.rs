@@ -483,7 +483,11 @@ pub fn heat_map_svg(title: &str, points: &[(f64, f64, f64)]) -> String {
                 Some(v) => {
                     let f = (v / best).clamp(0.0, 1.0);
                     let shade = (255.0 * (1.0 - 0.8 * f)) as u8;
-                    let text = if v.fract() == 0.0 { format!("{v:.0}") } else { format!("{v:.3}") };
+                    let text = if v.fract() == 0.0 {
+                        format!("{v:.0}")
+                    } else {
+                        format!("{v:.3}")
+                    };
                     (format!("rgb({shade},{shade},255)"), text)
                 }
                 None => ("#eeeeee".to_string(), "-".to_string()),
