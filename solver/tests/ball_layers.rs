@@ -408,8 +408,10 @@ fn plate_force(ball: BallMesh, material: Elastomer, delta: f64, omega1: f64) -> 
 /// elements through the wall. Measured at R / 16: 0.819 of Reissner (0.88 with delta taken
 /// on the cavity surface, which leaves out the contact's local through-thickness
 /// compression); the test asserts that measured band (within 20 %), not the 10 % thin-shell
-/// agreement, which this mesh does not reach. 13 minutes on the loaded 2-core machine: run
-/// with `--ignored`.
+/// agreement, which this mesh does not reach (nor R/8, R/24, four layers through the wall or
+/// delta = t/20: docs/guide/ball-designs.md). 13 minutes on the loaded 2-core machine: run
+/// with `--ignored`. `RICOCHET_SHELL_WALL_LAYERS`, `RICOCHET_SHELL_DELTA_OVER_T` and
+/// `RICOCHET_SHELL_T_OVER_R` change the wall's layers, the deflection and the wall.
 #[test]
 #[ignore]
 fn thin_shell_between_plates_follows_reissner() {
