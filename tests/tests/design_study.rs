@@ -12,9 +12,18 @@
 //! * Submitting the sweep again reuses every result, the throw metrics with them.
 //! * A sweep of single impacts has no throw metrics (404 naming `metric`), ranks by an impact
 //!   metric, and its stored inputs carry none of the new keys (their hashes are unchanged).
-use std::time::Duration;
+//! * The same study on a Postgres queue stores the same throw metrics as on SQLite, and a
+//!   second sweep reuses them.
+use std::sync::Arc;
+use std::time::{Duration, Instant};
 
-use ricochet_e2e::{TestServer, get_json, submit, wait_finished};
+use ricochet_e2e::{TEST_POLICY, TestServer, get_json, sqlite_url, submit, wait_finished};
+use ricochet_service::design::{self, Order};
+use ricochet_service::model::ModelRegistry;
+use ricochet_service::store::scratch_schema::{ScratchSchema, test_postgres_url};
+use ricochet_service::store::{PostgresStore, SqliteStore, Store};
+use ricochet_service::sweep::{Limits, validate};
+use ricochet_service::worker::{WorkerConfig, WorkerPool};
 use ricochet_solver::run::RunControl;
 use ricochet_solver::scenario::Scenario;
 use ricochet_solver::throw::{ThrowSpec, throw};
@@ -278,4 +287,52 @@ async fn a_design_study_is_queued_stored_and_ranked() {
     let (_, _, page) = get(&c, &format!("{base}/sweeps/{sid}")).await;
     assert!(!page.contains("id=\"ranking\""));
     srv.stop().await;
+}
+
+/// Runs a sweep on `store` with an in-process pool until every case is terminal; returns its
+/// id and the ranking by skip count as (skips, range) per case ordinal.
+async fn study_on<S: Store>(store: &S) -> (i64, Vec<(u32, u32, f64)>) {
+    let models = Arc::new(ModelRegistry::standard());
+    let validated = validate(&study(), &models, &Limits::default()).unwrap();
+    let id = store.create_sweep(&validated, store.now_ms()).await.unwrap().id;
+    let mut config = WorkerConfig::new(2, TEST_POLICY.lease);
+    config.poll = Duration::from_millis(20);
+    let pool = WorkerPool::start(store.clone(), models, config);
+    let start = Instant::now();
+    while store.sweep(id).await.unwrap().finished_at.is_none() {
+        assert!(start.elapsed() < Duration::from_secs(120), "sweep {id} did not finish");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    pool.shutdown().await;
+    let cases = store.cases(id).await.unwrap();
+    let points = design::points(&cases, &store.design_rows(id).await.unwrap()).unwrap();
+    let r = design::rank(id, "s", &points, "skip_count", Order::Desc, 100).unwrap();
+    let ordinal = |case: i64| cases.iter().find(|c| c.id == case).unwrap().ordinal;
+    let rows = r
+        .rows
+        .iter()
+        .map(|row| {
+            let t = row.throw.as_ref().unwrap();
+            (ordinal(row.case_id), t.skip_count, t.range)
+        })
+        .collect();
+    (id, rows)
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn postgres_stores_the_same_throws_as_sqlite() {
+    let dir = tempfile::tempdir().unwrap();
+    let sqlite = SqliteStore::open(&sqlite_url(dir.path(), "q.db"), TEST_POLICY)
+        .await
+        .unwrap();
+    let (_, on_sqlite) = study_on(&sqlite).await;
+    let schema = ScratchSchema::create(&test_postgres_url()).await;
+    let pg = PostgresStore::open(schema.url(), TEST_POLICY).await.unwrap();
+    let (first, on_pg) = study_on(&pg).await;
+    assert_eq!(on_pg.len(), 16);
+    assert_eq!(on_pg, on_sqlite);
+    let (second, again) = study_on(&pg).await;
+    assert_eq!(pg.sweep(second).await.unwrap().reused, 16);
+    assert_eq!(again, on_pg);
+    assert_ne!(first, second);
 }
