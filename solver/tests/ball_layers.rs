@@ -402,25 +402,19 @@ fn plate_force(ball: BallMesh, material: Elastomer, delta: f64, omega1: f64) -> 
     (2.0 * force, inner)
 }
 
-/// Reissner's thin shell between two plates, F = 4 E t^2 delta / (R sqrt(3 (1 - nu^2))),
-/// at t / R = 0.1 and delta = t / 5, delta the deflection at each contact (half the plates'
-/// approach), on surface elements of R / `RICOCHET_SHELL_DIVISIONS` (default 16) with two
-/// elements through the wall. Measured at R / 16: 0.819 of Reissner (0.88 with delta taken
-/// on the cavity surface, which leaves out the contact's local through-thickness
-/// compression); the test asserts that measured band (within 20 %), not the 10 % thin-shell
-/// agreement, which this mesh does not reach (nor R/8, R/24, four layers through the wall or
-/// delta = t/20: docs/guide/ball-designs.md). 13 minutes on the loaded 2-core machine: run
-/// with `--ignored`. `RICOCHET_SHELL_WALL_LAYERS`, `RICOCHET_SHELL_DELTA_OVER_T` and
-/// `RICOCHET_SHELL_T_OVER_R` change the wall's layers, the deflection and the wall.
-#[test]
-#[ignore]
-fn thin_shell_between_plates_follows_reissner() {
+/// The plate force of a hollow ball of wall `t_over_r` R pressed by `delta_over_t` t at each
+/// plate, over Reissner's thin shell F = 4 E t^2 delta / (R sqrt(3 (1 - nu^2))) (delta the
+/// deflection at each contact, half the plates' approach), on surface elements of R /
+/// `divisions` with at least `layers` elements through the wall; each value can be changed
+/// by `RICOCHET_SHELL_T_OVER_R`, `RICOCHET_SHELL_DELTA_OVER_T`, `RICOCHET_SHELL_DIVISIONS`,
+/// `RICOCHET_SHELL_WALL_LAYERS`. Returns F / F_Reissner.
+fn reissner_ratio(t_over_r: f64, delta_over_t: f64, divisions: f64, layers: usize) -> f64 {
     let knob =
         |name: &str, default: f64| -> f64 { std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default) };
-    let divisions = knob("RICOCHET_SHELL_DIVISIONS", 16.0);
-    let layers = knob("RICOCHET_SHELL_WALL_LAYERS", 2.0) as usize;
-    let t = knob("RICOCHET_SHELL_T_OVER_R", 0.1) * R;
-    let delta = knob("RICOCHET_SHELL_DELTA_OVER_T", 0.2) * t;
+    let divisions = knob("RICOCHET_SHELL_DIVISIONS", divisions);
+    let layers = knob("RICOCHET_SHELL_WALL_LAYERS", layers as f64) as usize;
+    let t = knob("RICOCHET_SHELL_T_OVER_R", t_over_r) * R;
+    let delta = knob("RICOCHET_SHELL_DELTA_OVER_T", delta_over_t) * t;
     let m = elastic();
     let g = m.model.instantaneous_shear_modulus();
     let e = 2.0 * g * (1.0 + NU);
@@ -443,7 +437,31 @@ fn thin_shell_between_plates_follows_reissner() {
         f / reissner,
         inner / delta
     );
-    assert!((f / reissner - 1.0).abs() < 0.20, "FE {f} N vs Reissner {reissner} N");
+    f / reissner
+}
+
+/// Reissner's thin shell between two plates at t / R = 0.1 and delta = t / 5, on surface
+/// elements of R / 16 with two elements through the wall. Measured: 0.819 of Reissner. This
+/// is not discretisation: R/8 and R/24 give 0.790 and 0.794, four layers 0.813, delta = t/20
+/// 0.787 (docs/guide/ball-designs.md). The elastic wall of t/R = 0.1 is softer than the thin
+/// shell (transverse shear, the wall's compression under the contact), so the test asserts
+/// the band it measures (within 20 %), not the 10 % of the thin shell; the next test meets
+/// 10 % where the wall is thin. 4-13 minutes on the loaded 2-core machine: run with
+/// `--ignored`.
+#[test]
+#[ignore]
+fn thin_shell_between_plates_follows_reissner() {
+    let ratio = reissner_ratio(0.1, 0.2, 16.0, 2);
+    assert!((ratio - 1.0).abs() < 0.20, "FE / Reissner {ratio}");
+}
+
+/// The same at t / R = 0.05 (the thin-shell regime), R / 16, two layers: within 10 % of
+/// Reissner (measured 0.946). 4 minutes on the loaded 2-core machine: run with `--ignored`.
+#[test]
+#[ignore]
+fn thinner_shell_between_plates_is_within_ten_percent_of_reissner() {
+    let ratio = reissner_ratio(0.05, 0.2, 16.0, 2);
+    assert!((ratio - 1.0).abs() < 0.10, "FE / Reissner {ratio}");
 }
 
 /// As the cavity shrinks the hollow ball's plate force rises to the solid ball's: at the same

@@ -108,6 +108,25 @@ impl TestServer {
     }
 }
 
+/// Validates `sweep` and runs it on `store` with an in-process pool of two slots until every
+/// case is terminal (at most `timeout`); returns its id.
+pub async fn run_on<S: Store>(store: &S, sweep: &Value, timeout: Duration) -> i64 {
+    let models = Arc::new(ModelRegistry::standard());
+    let validated = ricochet_service::sweep::validate(sweep, &models, &ricochet_service::sweep::Limits::default())
+        .unwrap_or_else(|e| panic!("{sweep}: {e}"));
+    let id = store.create_sweep(&validated, store.now_ms()).await.unwrap().id;
+    let mut config = WorkerConfig::new(2, TEST_POLICY.lease);
+    config.poll = Duration::from_millis(20);
+    let pool = WorkerPool::start(store.clone(), models, config);
+    let start = Instant::now();
+    while store.sweep(id).await.unwrap().finished_at.is_none() {
+        assert!(start.elapsed() < timeout, "sweep {id} did not finish");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    pool.shutdown().await;
+    id
+}
+
 /// POSTs a JSON sweep; returns (status, body).
 pub async fn submit(client: &reqwest::Client, base: &str, sweep: &Value) -> (u16, Value) {
     let r = client

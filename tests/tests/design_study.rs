@@ -14,16 +14,12 @@
 //!   metric, and its stored inputs carry none of the new keys (their hashes are unchanged).
 //! * The same study on a Postgres queue stores the same throw metrics as on SQLite, and a
 //!   second sweep reuses them.
-use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use ricochet_e2e::{TEST_POLICY, TestServer, get_json, sqlite_url, submit, wait_finished};
+use ricochet_e2e::{TEST_POLICY, TestServer, get_json, run_on, sqlite_url, submit, wait_finished};
 use ricochet_service::design::{self, Order};
-use ricochet_service::model::ModelRegistry;
 use ricochet_service::store::scratch_schema::{ScratchSchema, test_postgres_url};
 use ricochet_service::store::{PostgresStore, SqliteStore, Store};
-use ricochet_service::sweep::{Limits, validate};
-use ricochet_service::worker::{WorkerConfig, WorkerPool};
 use ricochet_solver::run::RunControl;
 use ricochet_solver::scenario::Scenario;
 use ricochet_solver::throw::{ThrowSpec, throw};
@@ -292,18 +288,7 @@ async fn a_design_study_is_queued_stored_and_ranked() {
 /// Runs a sweep on `store` with an in-process pool until every case is terminal; returns its
 /// id and the ranking by skip count as (skips, range) per case ordinal.
 async fn study_on<S: Store>(store: &S) -> (i64, Vec<(u32, u32, f64)>) {
-    let models = Arc::new(ModelRegistry::standard());
-    let validated = validate(&study(), &models, &Limits::default()).unwrap();
-    let id = store.create_sweep(&validated, store.now_ms()).await.unwrap().id;
-    let mut config = WorkerConfig::new(2, TEST_POLICY.lease);
-    config.poll = Duration::from_millis(20);
-    let pool = WorkerPool::start(store.clone(), models, config);
-    let start = Instant::now();
-    while store.sweep(id).await.unwrap().finished_at.is_none() {
-        assert!(start.elapsed() < Duration::from_secs(120), "sweep {id} did not finish");
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    }
-    pool.shutdown().await;
+    let id = run_on(store, &study(), Duration::from_secs(120)).await;
     let cases = store.cases(id).await.unwrap();
     let points = design::points(&cases, &store.design_rows(id).await.unwrap()).unwrap();
     let r = design::rank(id, "s", &points, "skip_count", Order::Desc, 100).unwrap();

@@ -13,15 +13,12 @@
 //! * The same two sweeps on a Postgres queue store and read back the same marks.
 //! * `ricochet sweep sweeps/seed-table7.toml` prints each case's reference and the count.
 use std::process::Command;
-use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use ricochet_e2e::{TEST_POLICY, TestServer, get_json, submit, wait_finished};
-use ricochet_service::model::{ModelRegistry, Outcome};
+use ricochet_service::model::Outcome;
 use ricochet_service::store::scratch_schema::{ScratchSchema, test_postgres_url};
 use ricochet_service::store::{PostgresStore, Store};
-use ricochet_service::sweep::{Limits, validate};
-use ricochet_service::worker::{WorkerConfig, WorkerPool};
 use serde_json::{Value, json};
 
 /// Two synthetic cases: at (40 m/s, 30 deg) the model skips, at (10 m/s, 30 deg) it sinks
@@ -257,19 +254,7 @@ async fn a_run_ending_in_contact_reports_a_censored_collision_time() {
 
 /// Runs a sweep on `store` with an in-process pool until every case is terminal.
 async fn run_on<S: Store>(store: &S, sweep: &Value) -> i64 {
-    let models = Arc::new(ModelRegistry::standard());
-    let validated = validate(sweep, &models, &Limits::default()).unwrap();
-    let id = store.create_sweep(&validated, store.now_ms()).await.unwrap().id;
-    let mut config = WorkerConfig::new(2, TEST_POLICY.lease);
-    config.poll = Duration::from_millis(20);
-    let pool = WorkerPool::start(store.clone(), models, config);
-    let start = Instant::now();
-    while store.sweep(id).await.unwrap().finished_at.is_none() {
-        assert!(start.elapsed() < Duration::from_secs(60), "sweep {id} did not finish");
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    }
-    pool.shutdown().await;
-    id
+    ricochet_e2e::run_on(store, sweep, Duration::from_secs(60)).await
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
