@@ -11,6 +11,7 @@
 
 pub mod admission;
 pub mod api;
+pub mod design;
 pub mod json_input;
 pub mod lease;
 pub mod model;
