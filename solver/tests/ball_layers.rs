@@ -405,16 +405,12 @@ fn plate_force(ball: BallMesh, material: Elastomer, delta: f64, omega1: f64) -> 
 /// The plate force of a hollow ball of wall `t_over_r` R pressed by `delta_over_t` t at each
 /// plate, over Reissner's thin shell F = 4 E t^2 delta / (R sqrt(3 (1 - nu^2))) (delta the
 /// deflection at each contact, half the plates' approach), on surface elements of R /
-/// `divisions` with at least `layers` elements through the wall; each value can be changed
-/// by `RICOCHET_SHELL_T_OVER_R`, `RICOCHET_SHELL_DELTA_OVER_T`, `RICOCHET_SHELL_DIVISIONS`,
-/// `RICOCHET_SHELL_WALL_LAYERS`. Returns F / F_Reissner.
+/// `divisions` with at least `layers` elements through the wall (the other meshes and
+/// deflections in docs/guide/ball-designs.md were measured by changing these arguments).
+/// Returns F / F_Reissner.
 fn reissner_ratio(t_over_r: f64, delta_over_t: f64, divisions: f64, layers: usize) -> f64 {
-    let knob =
-        |name: &str, default: f64| -> f64 { std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default) };
-    let divisions = knob("RICOCHET_SHELL_DIVISIONS", divisions);
-    let layers = knob("RICOCHET_SHELL_WALL_LAYERS", layers as f64) as usize;
-    let t = knob("RICOCHET_SHELL_T_OVER_R", t_over_r) * R;
-    let delta = knob("RICOCHET_SHELL_DELTA_OVER_T", delta_over_t) * t;
+    let t = t_over_r * R;
+    let delta = delta_over_t * t;
     let m = elastic();
     let g = m.model.instantaneous_shear_modulus();
     let e = 2.0 * g * (1.0 + NU);
