@@ -40,7 +40,7 @@ fn io_err(path: &Path, e: impl std::fmt::Display) -> RunError {
 }
 
 /// Width of the plot area of a movie frame (px); the frame is
-/// [`SliceStyle::size`] of it, 864 x 464 px.
+/// [`SliceStyle::size`] of it, 856 x 444 px.
 pub const MOVIE_PLOT_WIDTH: usize = 480;
 /// How long each movie frame shows (hundredths of a second).
 pub const MOVIE_FRAME_DELAY: u16 = 8;
