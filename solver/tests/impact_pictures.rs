@@ -51,7 +51,11 @@ fn slice_shows_water_void_and_the_sphere_at_scale() {
     let style = SliceStyle::for_scenario(&s, SLICE_PLOT_WIDTH);
     let img = slice_picture(&sim.slice_scene(), &style);
     assert_eq!((img.width, img.height), style.size());
-    assert_eq!(style.size(), (1136, 640), "the documented picture size (docs/guide/running.md)");
+    assert_eq!(
+        style.size(),
+        (1136, 640),
+        "the documented picture size (docs/guide/running.md)"
+    );
     let r = s.sphere.radius;
     let xc = {
         use ricochet_solver::fem::LagrangianBody;
@@ -141,7 +145,11 @@ fn run_writes_slice_pngs_a_movie_and_the_trajectory_plot() {
     options.set_color_output(gif::ColorOutput::Indexed);
     let mut decoder = options.read_info(std::fs::File::open(&gif_path).unwrap()).unwrap();
     let (mw, mh) = SliceStyle::for_scenario(&s, MOVIE_PLOT_WIDTH).size();
-    assert_eq!((mw, mh), (856, 444), "the documented frame size (docs/guide/running.md)");
+    assert_eq!(
+        (mw, mh),
+        (856, 444),
+        "the documented frame size (docs/guide/running.md)"
+    );
     assert_eq!((decoder.width() as usize, decoder.height() as usize), (mw, mh));
     assert_eq!(decoder.global_palette().unwrap(), raster::palette_bytes().as_slice());
     let mut frames = Vec::new();
