@@ -301,8 +301,13 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
                     scenario.impact.beta,
                     r.summary.outcome.name()
                 );
-                ricochet_solver::output::plots::write_trajectory_svg(&r.series, &title, &plot)
-                    .map_err(|e| anyhow::anyhow!("writing {}: {e}", plot.display()))?;
+                ricochet_solver::output::plots::write_trajectory_svg(
+                    &r.series,
+                    scenario.effective().initial_kinetic_energy(),
+                    &title,
+                    &plot,
+                )
+                .map_err(|e| anyhow::anyhow!("writing {}: {e}", plot.display()))?;
                 files = [summary, series, plot]
                     .iter()
                     .map(|p| p.display().to_string())

@@ -203,7 +203,8 @@ impl SnapshotWriter {
             rep.scenario.impact.beta,
             rep.summary.outcome.name()
         );
-        crate::output::plots::write_trajectory_svg(&rep.series, &title, &plot).map_err(|e| io_err(&plot, e))?;
+        let e0 = rep.scenario.effective().initial_kinetic_energy();
+        crate::output::plots::write_trajectory_svg(&rep.series, e0, &title, &plot).map_err(|e| io_err(&plot, e))?;
         self.files.push(plot);
         let diag = self.dir.join("diagnostics.csv");
         std::fs::write(&diag, diagnostics_csv(&report.diagnostics)).map_err(|e| io_err(&diag, e))?;

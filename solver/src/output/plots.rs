@@ -36,6 +36,9 @@ fn contact_spans(series: &TimeSeries) -> Vec<(f64, f64)> {
     spans
 }
 
+/// The axis range of `values` (finite ones) with `pad` of the span either side. A span
+/// that is nearly nothing against the values' size widens to a millionth of that size (at
+/// least 1e-9), so the axis always has room for its ticks.
 fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
@@ -43,17 +46,26 @@ fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
     if lo > hi {
         return (-1.0, 1.0);
     }
-    let span = (hi - lo).max(1e-9);
+    let span = (hi - lo).max(1e-6 * lo.abs().max(hi.abs())).max(1e-9);
     (lo - pad * span, hi + pad * span)
 }
 
 /// Writes the plot of `series` to `path` (SVG, 900 x 900 px): (a) the centre's height above
 /// the undisturbed surface (mm), (b) the path angle atan2(v_y, v_x) of the centre (deg, up
-/// positive), (c) the kinetic and strain energies over the initial kinetic energy; time in
-/// ms, the spans in contact with the water shaded.
-pub fn write_trajectory_svg(series: &TimeSeries, title: &str, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
+/// positive), (c) the kinetic and strain energies over the initial kinetic energy
+/// `initial_kinetic_energy` (J, the scenario's 1/2 m V0^2: the first sample of a run need
+/// not carry it); time in ms, the spans in contact with the water shaded.
+pub fn write_trajectory_svg(
+    series: &TimeSeries,
+    initial_kinetic_energy: f64,
+    title: &str,
+    path: &Path,
+) -> Result<(), Box<dyn std::error::Error>> {
     if series.is_empty() {
         return Err("an empty series has nothing to plot".into());
+    }
+    if !(initial_kinetic_energy.is_finite() && initial_kinetic_energy > 0.0) {
+        return Err(format!("the initial kinetic energy must be positive, not {initial_kinetic_energy} J").into());
     }
     let root = SVGBackend::new(path, (900, 900)).into_drawing_area();
     root.fill(&WHITE)?;
@@ -62,7 +74,7 @@ pub fn write_trajectory_svg(series: &TimeSeries, title: &str, path: &Path) -> Re
     let t: Vec<f64> = series.time.iter().map(|t| t * 1e3).collect();
     let t_end = t.last().copied().unwrap_or(1.0).max(1e-6);
     let spans = contact_spans(series);
-    let e0 = series.kinetic[0].max(f64::MIN_POSITIVE);
+    let e0 = initial_kinetic_energy;
     let height: Vec<f64> = series.y.iter().map(|y| y * 1e3).collect();
     let angle: Vec<f64> = series
         .vx
@@ -131,4 +143,37 @@ pub fn write_trajectory_svg(series: &TimeSeries, title: &str, path: &Path) -> Re
     }
     root.present()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::metrics::Sample;
+
+    /// A CEL series starts with a sample whose kinetic energy is not yet booked (0 J) and
+    /// whose strain energy is a few ulps: the plot still scales by the given initial kinetic
+    /// energy and its axes stay sane (no tick search over a range of 1e300).
+    #[test]
+    fn plot_scales_by_the_given_initial_energy() {
+        let mut series = TimeSeries::with_capacity(50);
+        for i in 0..50 {
+            let t = i as f64 * 1e-4;
+            series.push(&Sample {
+                time: t,
+                position: [t * 18.0, 0.025 - t],
+                velocity: [18.0, -10.0 + 100.0 * t],
+                kinetic: if i == 0 { 0.0 } else { 15.0 - 10.0 * t },
+                strain: if i == 0 { 1e-320 } else { 0.1 * (i as f64) },
+                contact: i > 10,
+                ..Sample::default()
+            });
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("trajectory.svg");
+        write_trajectory_svg(&series, 15.0, "t", &path).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        assert!(svg.contains("energy ratio (-)"));
+        assert!(write_trajectory_svg(&series, 0.0, "t", &path).is_err());
+        assert_eq!(range([2.0, 2.0].into_iter(), 0.1), (2.0 - 2e-7, 2.0 + 2e-7));
+    }
 }
