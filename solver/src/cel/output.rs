@@ -40,7 +40,7 @@ fn io_err(path: &Path, e: impl std::fmt::Display) -> RunError {
 }
 
 /// Width of the plot area of a movie frame (px); the frame is
-/// [`SliceStyle::size`] of it, 864 x 464 px.
+/// [`SliceStyle::size`] of it, 856 x 444 px.
 pub const MOVIE_PLOT_WIDTH: usize = 480;
 /// How long each movie frame shows (hundredths of a second).
 pub const MOVIE_FRAME_DELAY: u16 = 8;
@@ -203,7 +203,8 @@ impl SnapshotWriter {
             rep.scenario.impact.beta,
             rep.summary.outcome.name()
         );
-        crate::output::plots::write_trajectory_svg(&rep.series, &title, &plot).map_err(|e| io_err(&plot, e))?;
+        let e0 = rep.scenario.effective().initial_kinetic_energy();
+        crate::output::plots::write_trajectory_svg(&rep.series, e0, &title, &plot).map_err(|e| io_err(&plot, e))?;
         self.files.push(plot);
         let diag = self.dir.join("diagnostics.csv");
         std::fs::write(&diag, diagnostics_csv(&report.diagnostics)).map_err(|e| io_err(&diag, e))?;
