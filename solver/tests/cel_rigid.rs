@@ -32,7 +32,7 @@ fn cel_critical_angle(sg: f64) -> CriticalAngle {
 /// Within 10 % of equation 1 at specific gravities 1 and 4 (a bracket from 0.8 to 1.25 times
 /// the angle: an angle outside it fails the test as `Below` or `Above`).
 #[test]
-#[ignore = "slow: about ten CEL runs of 0.05-0.12 s each, 20-40 min on 2 cores"]
+#[ignore = "slow, about ten CEL runs (an hour on 2 cores); not met yet at s = 1: skip at 15.3 deg, still skimming at 0.12 s at 15.97 and 16.65 deg, so the bisection lands at 15.6 deg (0.87 of equation 1)"]
 fn cut_cell_cel_follows_equation_1() {
     for sg in [1.0, 4.0] {
         let eq1 = equation_1(sg);

@@ -96,7 +96,7 @@ fn ranking_csv(r: &Ranking) -> String {
         for a in ricochet_solver::throw::study::AXES {
             let _ = write!(out, "{},", row.design.get(a).map_or(String::new(), |v| v.to_string()));
         }
-        let _ = write!(out, "{},", row.outcome.map_or("", |o| o.as_str()));
+        let _ = write!(out, "{},", row.outcome.map_or("", |o| o.name()));
         match &row.throw {
             Some(t) => {
                 let _ = write!(
