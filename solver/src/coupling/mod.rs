@@ -75,10 +75,10 @@
 //! Determinism: every point is evaluated independently (in parallel), then the forces are
 //! scattered to faces and nodes serially in point order.
 pub mod cut_cell;
-pub mod friction;
-pub mod penalty;
-pub mod points;
-pub mod stencil;
+pub(crate) mod friction;
+pub(crate) mod penalty;
+pub(crate) mod points;
+pub(crate) mod stencil;
 
 pub use cut_cell::{CutCellCoupling, CutCellLedger};
 pub use friction::TangentialLaw;

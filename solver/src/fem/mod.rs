@@ -34,14 +34,14 @@
 mod body;
 mod body_metrics;
 pub mod cavity;
-pub mod distortion;
-pub mod element;
+pub(crate) mod distortion;
+pub(crate) mod element;
 mod error;
 pub mod formulation;
 pub mod hourglass;
-pub mod internal_force;
+pub(crate) mod internal_force;
 mod ledger;
-pub mod mass;
+pub(crate) mod mass;
 mod nodal;
 mod prony_step;
 mod rigid;

@@ -43,12 +43,12 @@
 //! friction's load on the modes.
 pub mod calibrate;
 pub mod closure;
-pub mod deformation;
-pub mod dynamics;
-pub mod hydrodynamics;
-pub mod integrator;
+pub(crate) mod deformation;
+pub(crate) mod dynamics;
+pub(crate) mod hydrodynamics;
+pub(crate) mod integrator;
 pub mod shell;
-pub mod viscous;
+pub(crate) mod viscous;
 
 use std::time::Instant;
 
