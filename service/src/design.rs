@@ -481,14 +481,24 @@ pub fn points(cases: &[CaseRow], rows: &[DesignRow]) -> Result<Vec<DesignPoint>,
         .map(|r| {
             let case: ResolvedCase =
                 serde_json::from_str(&r.input).map_err(|e| format!("case {}: stored input: {e}", r.case_id))?;
-            let scenario = Scenario::from_overrides(&Value::Object(case.scenario))
-                .map_err(|e| format!("case {}: stored scenario: {e}", r.case_id))?;
+            let synthetic = case.scenario.get("model").and_then(Value::as_str) == Some("synthetic");
+            let (geometry, values) = if synthetic {
+                // The synthetic model's scenario is not the solver's: a solid ball at the
+                // case's own speed, angle and stiffness, with no spin.
+                let mut v = [None; 8];
+                (v[0], v[1], v[2], v[3]) = (Some(case.v0), Some(case.beta), Some(0.0), case.shear_modulus);
+                ("solid", v)
+            } else {
+                let scenario = Scenario::from_overrides(&Value::Object(case.scenario))
+                    .map_err(|e| format!("case {}: stored scenario: {e}", r.case_id))?;
+                (scenario.sphere.geometry.name(), axis_values(&scenario))
+            };
             let row = by_id.get(&r.case_id);
             Ok(DesignPoint {
                 case_id: r.case_id,
                 ordinal: row.map_or(0, |c| c.ordinal),
-                geometry: scenario.sphere.geometry.name(),
-                values: axis_values(&scenario),
+                geometry,
+                values,
                 metrics: row.and_then(|c| c.metrics.clone()),
                 throw: r.throw.clone(),
             })

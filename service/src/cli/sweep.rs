@@ -117,8 +117,15 @@ async fn run_sweep<S: Store>(
     let wall = started.elapsed().as_secs_f64();
     let summary = store.sweep(id).await?;
     let cases = store.cases(id).await?;
-    let points = design::points(&cases, &store.design_rows(id).await?).map_err(anyhow::Error::msg)?;
-    let throws = points.iter().any(|p| p.throw.is_some());
+    // A design study (cases that are throws) is ranked; an impact sweep (any model, also the
+    // synthetic one, whose scenario is not the solver's) is tabulated.
+    let rows = store.design_rows(id).await?;
+    let throws = rows.iter().any(|r| r.throw.is_some());
+    let points = if throws {
+        design::points(&cases, &rows).map_err(anyhow::Error::msg)?
+    } else {
+        Vec::new()
+    };
     if !throws {
         print_table(&cases);
     }
