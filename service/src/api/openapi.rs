@@ -247,6 +247,49 @@ pub fn document(models: &ModelRegistry) -> Value {
             }
         }
     }
+    // The design-study routes take their names from the lists they check against.
+    let metrics: Vec<&str> = crate::design::THROW_METRICS
+        .iter()
+        .chain(crate::design::IMPACT_METRICS.iter())
+        .copied()
+        .collect();
+    let axes = json!({"type": "string", "enum": ricochet_solver::throw::study::AXES});
+    let design_params = [
+        (
+            "/api/sweeps/{id}/ranking",
+            "metric",
+            json!({"type": "string", "enum": metrics}),
+        ),
+        (
+            "/api/sweeps/{id}/ranking",
+            "limit",
+            json!({"type": "integer", "minimum": 1, "maximum": 100_000}),
+        ),
+        (
+            "/api/sweeps/{id}/ranking",
+            "format",
+            json!({"type": "string", "enum": ["json", "csv"]}),
+        ),
+        (
+            "/api/sweeps/{id}/design-map",
+            "metric",
+            json!({"type": "string", "enum": metrics}),
+        ),
+        (
+            "/api/sweeps/{id}/design-map",
+            "format",
+            json!({"type": "string", "enum": ["json", "svg"]}),
+        ),
+        ("/api/sweeps/{id}/design-map", "x", axes.clone()),
+        ("/api/sweeps/{id}/design-map", "y", axes),
+    ];
+    for (path, name, schema) in design_params {
+        if let Some(list) = doc["paths"][path]["get"]["parameters"].as_array_mut() {
+            for p in list.iter_mut().filter(|p| p["name"] == name) {
+                p["schema"] = schema.clone();
+            }
+        }
+    }
     let example_model = ["rom", "synthetic"]
         .into_iter()
         .find(|m| models.get(m).is_some())
