@@ -179,6 +179,7 @@ pub async fn ranking<S: Store>(
             (String = "image/svg+xml")
         )),
         (status = 400, description = "An unknown axis, metric or format (the parameter is named)", body = super::error::ErrorBody),
+        (status = 422, description = "x and y name the same axis", body = super::error::ErrorBody),
         (status = 404, description = "No such sweep, or no completed case of it has the metric", body = super::error::ErrorBody),
     )
 )]
@@ -203,7 +204,8 @@ pub async fn design_map<S: Store>(
         if e.field == "metric" {
             metric_error(e)
         } else {
-            ApiError::bad_request(e)
+            // Two known axes that are the same one: well-formed, but no map.
+            ApiError::invalid(e)
         }
     })?;
     if svg {
