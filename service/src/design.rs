@@ -383,14 +383,7 @@ pub struct ThrowMetrics {
 pub const THROW_METRICS: [&str; 4] = ["skip_count", "range", "energy_left", "duration"];
 
 /// The first impact's numeric metrics by name ([`Metrics::value`]).
-pub const IMPACT_METRICS: [&str; 6] = [
-    "energy_ratio",
-    "collision_time",
-    "deformation_time",
-    "exit_speed",
-    "exit_angle",
-    "max_aspect_ratio",
-];
+pub const IMPACT_METRICS: [&str; 6] = Metrics::NAMES;
 
 impl ThrowMetrics {
     /// The metrics of a throw's report.

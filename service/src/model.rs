@@ -85,17 +85,29 @@ pub struct Metrics {
 }
 
 impl Metrics {
-    /// The numeric metrics by name, in the order of the fields. A new numeric metric is a
-    /// field and one entry here; [`Metrics::value`] and [`Metrics::first_non_finite`] follow.
+    /// The names of the numeric metrics, in the order of the fields.
+    pub const NAMES: [&'static str; 6] = [
+        "energy_ratio",
+        "collision_time",
+        "deformation_time",
+        "exit_speed",
+        "exit_angle",
+        "max_aspect_ratio",
+    ];
+
+    /// The numeric metrics by name ([`Metrics::NAMES`]). A new numeric metric is a field,
+    /// its name there and its value here; [`Metrics::value`] and
+    /// [`Metrics::first_non_finite`] follow.
     pub fn numeric(&self) -> [(&'static str, Option<f64>); 6] {
-        [
-            ("energy_ratio", self.energy_ratio),
-            ("collision_time", self.collision_time),
-            ("deformation_time", self.deformation_time),
-            ("exit_speed", self.exit_speed),
-            ("exit_angle", self.exit_angle),
-            ("max_aspect_ratio", self.max_aspect_ratio),
-        ]
+        let values = [
+            self.energy_ratio,
+            self.collision_time,
+            self.deformation_time,
+            self.exit_speed,
+            self.exit_angle,
+            self.max_aspect_ratio,
+        ];
+        std::array::from_fn(|i| (Self::NAMES[i], values[i]))
     }
 
     /// The numeric metric of that name, if it is one and defined.
