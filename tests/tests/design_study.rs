@@ -198,12 +198,14 @@ async fn a_design_study_is_queued_stored_and_ranked() {
         ("ranking?limit=0", "limit"),
         ("ranking?colour=red", "colour"),
         ("design-map?x=v0&y=wall", "y"),
-        ("design-map?x=beta&y=beta", "y"),
         ("design-map?metric=height", "metric"),
     ] {
         let (status, got) = error_of(&c, &format!("{base}/api/sweeps/{id}/{q}")).await;
         assert_eq!((status, got.as_str()), (400, field), "{q}");
     }
+    // The same axis twice is well-formed but has no map: 422, naming `y`.
+    let (status, got) = error_of(&c, &format!("{base}/api/sweeps/{id}/design-map?x=beta&y=beta")).await;
+    assert_eq!((status, got.as_str()), (422, "y"));
     assert_eq!(error_of(&c, &format!("{base}/api/sweeps/999/ranking")).await.0, 404);
 
     // The design map over (wall, modulus): each cell the best of its cases (the solid ball's
