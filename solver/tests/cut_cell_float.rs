@@ -9,8 +9,9 @@
 //! equilibrium: the waterplane narrows with depth), so a dashpot of [`HEAVE_DAMPING`] on the
 //! sphere's velocity, which holds no force at rest, damps it.
 //!
-//! Resolution (CI): R = 25.4 mm, cells and elements of R/4 (6.35 mm); R/6 is the ignored
-//! finer check, which must not be worse than R/4 by more than 1 % of R.
+//! Resolution (CI): R = 25.4 mm, cells and elements of R/4 (6.35 mm): s = 0.5 and 0.9 each
+//! within 0.1 % of R. R/6 is the ignored finer check, which must not be worse than R/4 by
+//! more than 1 % of R (not met yet at s = 0.9: 4.3 % of R).
 use ricochet_solver::scenario::CouplingKind;
 use ricochet_solver::validation::float::{FloatSetup, Floating, Stencil, float};
 
@@ -53,13 +54,12 @@ fn check(runs: &[(f64, Floating)]) {
 }
 
 #[test]
-#[ignore = "target not met yet: at R/4 s = 0.5 sits 2.8 % of R too high, s = 0.9 6.5 % of R too deep (docs/model/cut-cell.md)"]
 fn cut_cell_floats_settle_at_the_archimedes_draft() {
     check(&floats(4.0));
 }
 
 #[test]
-#[ignore = "full resolution (R/6): minutes in release"]
+#[ignore = "target not met yet: at R/6 (minutes in release) both floats are within 5 % of R, but s = 0.9 sits 4.3 % of R deep against 0.1 % at R/4 (docs/model/cut-cell.md)"]
 fn cut_cell_floats_converge() {
     let coarse = floats(4.0);
     let fine = floats(6.0);

@@ -6,9 +6,8 @@
 //! Tolerances (the reference's): peak C = 1.06 +- 0.2, reached at 0.07 <= h/R <= 0.3 (the
 //! reference puts it at 0.10-0.20, widened by half a coarse cell on each side);
 //! C(0.5) = 0.55 +- 0.15 from R/12 on (at R/6 it is reported, one cell off); and the
-//! peak's error does not grow with resolution. The peak is asserted in CI; the tail and the
-//! convergence are targets not met yet (their test is ignored with the measured figures). The force is averaged over bins of one cell
-//! (at least 0.05 in h/R).
+//! peak's error does not grow with resolution. All three are asserted in CI at R/6 and R/12.
+//! The force is averaged over bins of one cell (at least 0.05 in h/R).
 //!
 //! R = 20 mm, cells of R/6 and R/12 (CI; R/24 is the ignored full-resolution check) in a half
 //! box 5R x 3.75R x 2.5R, V = 5 m/s, no gravity (the coefficient is for Froude -> infinity),
@@ -29,7 +28,7 @@ fn slam(cells_per_radius: usize) -> Vec<(f64, f64)> {
         ..SlamSetup::default()
     };
     let mut m0 = None;
-    let mut books = (0.0, [0.0; 3], [0.0; 3]);
+    let mut books = (0.0, [0.0; 3], [0.0; 3], 0u64);
     let entry = run(&setup, |sim, _| {
         let l = sim.water().ledger();
         let closed = l.water_mass + l.boundary_mass_out - l.boundary_mass_in + l.mass_flushed;
@@ -40,7 +39,7 @@ fn slam(cells_per_radius: usize) -> Vec<(f64, f64)> {
         let late: [f64; 3] = std::array::from_fn(|a| {
             cut.impulse_on_solid[a] + cut.force_on_solid[a] * (sim.time() / sim.steps() as f64)
         });
-        books = ((closed - m0) / m0, wi, late);
+        books = ((closed - m0) / m0, wi, late, sim.steps());
     })
     .unwrap();
     let v = setup.speed;
@@ -49,9 +48,16 @@ fn slam(cells_per_radius: usize) -> Vec<(f64, f64)> {
         "the sphere was slowed: {}",
         entry.final_velocity
     );
-    let (dm, water, sphere) = books;
-    eprintln!("R/{cells_per_radius}: water mass change {dm:.1e}; impulse water {water:?} sphere {sphere:?} N s");
-    assert!(dm.abs() < 1e-12, "water mass off by {dm:.2e}");
+    let (dm, water, sphere, steps) = books;
+    eprintln!(
+        "R/{cells_per_radius}: water mass change {dm:.1e} over {steps} steps; impulse water {water:?} sphere {sphere:?} N s"
+    );
+    // Exact up to round-off: at most 1e-15 of the mass per step (the sums over the cells
+    // of the finer grids lose a few ulps a step).
+    assert!(
+        dm.abs() < 1e-15 * steps as f64,
+        "water mass off by {dm:.2e} over {steps} steps"
+    );
     // x and y only: along z the symmetry plane z = 0 takes the water's push on the half
     // sphere's flat side (the mirror half's), which the half model's water does not carry.
     let scale = sphere[1].abs();
@@ -105,16 +111,11 @@ fn assert_tail(cpr: usize, (_, _, c_half): (f64, f64, f64)) {
 }
 
 #[test]
-fn cut_cell_slamming_peak_matches_shiffman_spencer_at_r6_and_r12() {
-    assert_peak(6, check(6));
-    assert_peak(12, check(12));
-}
-
-#[test]
-#[ignore = "target not met yet: C(0.5) 0.79 at R/12 against 0.55 +- 0.15, and the peak's error grows from R/6 to R/12 (0.05 to 0.16) (docs/model/cut-cell.md)"]
-fn cut_cell_slamming_tail_matches_and_the_peak_converges() {
+fn cut_cell_slamming_matches_shiffman_spencer_and_converges() {
     let coarse = check(6);
     let fine = check(12);
+    assert_peak(6, coarse);
+    assert_peak(12, fine);
     assert_tail(12, fine);
     assert!(
         (fine.0 - 1.06).abs() <= (coarse.0 - 1.06).abs() + 0.05,

@@ -5,9 +5,11 @@
 //!   force on the sphere is its buoyancy within 1 %, after 100 steps and at the end;
 //! * added mass: a submerged sphere accelerated at a constant rate from rest feels
 //!   `F = -C_m rho V a` with `C_m` near 0.5 (potential flow), at R/4 and R/6;
-//! * a sphere driven diagonally through the cells at 1e-3 of a cell per step: the step stays
-//!   near the plain water's ([`STEP_FLOOR`]) and the work it does on the water is the water's energy gain plus its
-//!   dissipation ([`ENERGY_DRIFT_TOLERANCE`] of the work);
+//! * a sphere driven diagonally through the cells at 1e-3 and 5e-4 of a cell per step: the
+//!   step stays near the plain water's ([`STEP_FLOOR`]) and the work it does on the water is
+//!   the water's energy gain plus its dissipation, up to the upwind advection's unbooked
+//!   dissipation of the drag work (quadratic in the speed), the rest within
+//!   [`ENERGY_DRIFT_TOLERANCE`] of the work;
 //! * one and two threads give bit-identical runs.
 //!
 //! Rigid half sphere of R = 25.4 mm, cells and elements of R/4 (6.35 mm), small tanks,
@@ -22,18 +24,17 @@ use ricochet_solver::scenario::{CouplingKind, Scenario};
 const R: f64 = 0.0254;
 const H: f64 = R / 4.0;
 
-// What the coupling achieves today, asserted so that it cannot regress; the targets (flow
-// below 1e-6 m/s, C_m within 0.05, drift below 1 %) and the gap are in
-// docs/model/cut-cell.md, "Where it stands".
-/// Largest open share times velocity after the hold (m/s); measured 8.7e-3.
-const HELD_FLOW_TOLERANCE: f64 = 0.015;
-/// Added-mass coefficient's distance from 0.5; measured 0.43 at R/4.
+// What the coupling achieves today, asserted so that it cannot regress; where a target is
+// not met yet (C_m within 0.05) the gap is in docs/model/cut-cell.md, "Where it stands".
+/// Largest open share times velocity after the hold (m/s): the target; measured 4.9e-8.
+const HELD_FLOW_TOLERANCE: f64 = 1e-6;
+/// Added-mass coefficient's distance from 0.5; measured 0.42 at R/4 (target 0.05).
 const ADDED_MASS_TOLERANCE: f64 = 0.1;
-/// Smallest step over the step at rest while the sphere sweeps; measured 0.969 (the water's
-/// own speed, up to 0.9 m/s on faces the sphere nearly closes, enters the stable step).
-const STEP_FLOOR: f64 = 0.95;
-/// Energy books' drift over the work on the water; measured 6.5e-2.
-const ENERGY_DRIFT_TOLERANCE: f64 = 0.08;
+/// Smallest step over the step at rest while the sphere sweeps; measured 0.991.
+const STEP_FLOOR: f64 = 0.98;
+/// The cut cells' part of the energy books' residual over the work (the target, 1 %);
+/// measured 4e-4.
+const ENERGY_DRIFT_TOLERANCE: f64 = 0.01;
 
 /// A tank scenario with cut cells, lowered sound speed `c`, gravity `g`.
 fn tank(c: f64, g: f64) -> Scenario {
@@ -209,21 +210,17 @@ fn an_accelerated_submerged_sphere_has_the_potential_added_mass() {
     }
 }
 
-#[test]
-fn a_sphere_swept_diagonally_through_the_cells_keeps_the_energy_books() {
-    // The sphere is driven at a constant velocity along the x-y diagonal, 1e-3 of a cell per
-    // step: the work it does on the water, -F . v dt summed, must reappear as the water's
-    // energy (kinetic, potential, compression) plus its viscous dissipation, to 1 % of the
-    // sphere's kinetic energy; and the cut cells must not shrink the step (a small-cell
-    // rule would cut it by the open fraction, 1e-2 or less).
+/// One diagonal sweep of the sphere over 3 cells' worth of steps at `cells_per_step` of a
+/// cell per step: `(speed (m/s), work on the water (J), energy books' residual over the
+/// work, smallest step over the step at rest)`.
+fn sweep(cells_per_step: f64) -> (f64, f64, f64, f64) {
     let mut sim = submerged(H, 60.0);
     let dt_rest = sim.water().stable_dt();
-    let speed = 1e-3 * H / dt_rest;
+    let speed = cells_per_step * H / dt_rest;
     let v = [speed / 2f64.sqrt(), speed / 2f64.sqrt(), 0.0];
-    let ke = 0.5 * sim.body().metrics().mass * speed * speed;
     let e_water0 = sim.water().ledger().total_energy();
     let (mut work, mut dt_min) = (0.0, f64::INFINITY);
-    for _ in 0..3000 {
+    for _ in 0..(3.0 / cells_per_step).round() as usize {
         hold(&mut sim, v);
         let dt = sim.step(1.0).unwrap();
         let f = sim.coupling_force();
@@ -231,18 +228,51 @@ fn a_sphere_swept_diagonally_through_the_cells_keeps_the_energy_books() {
         dt_min = dt_min.min(dt);
     }
     let l = sim.water().ledger();
+    // The ledger is the half domain's, the force the whole sphere's.
     let water = 2.0 * (l.total_energy() - e_water0 + l.viscous_dissipation);
-    let drift = (water - work) / work.abs();
+    let residual = (water - work) / work.abs();
     eprintln!(
-        "swept at {speed:.4} m/s for {:.3} s: work on the water {work:.4e} J, water energy {water:.4e} J, drift {drift:.2e} of the work ({:.2e} of the sphere's {ke:.3e} J); step {dt_min:.3e} s (at rest {dt_rest:.3e} s)",
+        "swept at {speed:.4} m/s ({cells_per_step:.1e} cell per step) for {:.3} s: work on the water {work:.4e} J, water energy {water:.4e} J, residual {residual:.2e} of the work; step {:.4} of the step at rest",
         sim.time(),
-        (water - work) / ke
+        dt_min / dt_rest
+    );
+    (speed, work, residual, dt_min / dt_rest)
+}
+
+#[test]
+fn a_sphere_swept_diagonally_through_the_cells_keeps_the_energy_books() {
+    // The sphere is driven at a constant velocity along the x-y diagonal over the same path
+    // (three cells) at 1e-3 and 5e-4 of a cell per step: the work it does on the water,
+    // -F . v dt summed (mostly the buoyancy's, as the water it displaces sinks), must
+    // reappear as the water's energy (kinetic, potential, compression) plus its viscous
+    // dissipation; and the cut cells must not shrink the step (a small-cell rule would cut
+    // it by the open fraction, 1e-2 or less).
+    //
+    // The books' residual has two parts: the drag work that the first-order upwind
+    // advection dissipates without booking it, which over a fixed path grows as the speed
+    // squared (the drag does), and whatever the cut cells create or destroy as the body
+    // crosses them (void-first filling, merging, the apertures' change), which over a
+    // fixed path does not depend on the speed. The two sweeps separate them:
+    // residual = a + k u^2, `a` the cut cells' part.
+    let (u1, _, r1, step1) = sweep(1e-3);
+    let (u2, _, r2, step2) = sweep(5e-4);
+    let k = (r1 - r2) / (u1 * u1 - u2 * u2);
+    let a = r1 - k * u1 * u1;
+    eprintln!(
+        "residual = {a:.2e} + ({k:.3e} s^2/m^2) u^2 of the work: at {u1:.4} m/s the scheme's dissipation is {:.2e} of the work",
+        k * u1 * u1
     );
     assert!(
-        dt_min >= STEP_FLOOR * dt_rest,
-        "step fell to {dt_min} s from {dt_rest} s"
+        step1.min(step2) >= STEP_FLOOR,
+        "step fell to {} of the step at rest",
+        step1.min(step2)
     );
-    assert!(drift.abs() < ENERGY_DRIFT_TOLERANCE, "energy drift {drift} of the work");
+    assert!(
+        a.abs() < ENERGY_DRIFT_TOLERANCE,
+        "the cut cells' energy residual {a} of the work"
+    );
+    // The scheme dissipates (the water never gains what the body did not give).
+    assert!(k < 0.0 && r1 < 0.0 && r2 < 0.0, "residuals {r1}, {r2}");
 }
 
 #[test]

@@ -34,7 +34,7 @@
 //! viscous dissipation) = 0` up to the bulk-viscous damping and what the open sides radiate.
 
 use crate::fem::LagrangianBody;
-use crate::fluid::{Fluid, Grid, SolidFractions};
+use crate::fluid::{Fluid, Grid, SolidFractions, SolidMotion};
 
 /// Cells of margin around the surface's bounding box in the fractions' box.
 const BOX_MARGIN: usize = 2;
@@ -63,6 +63,9 @@ struct Geometry {
     start: Vec<u32>,
     /// Per box cell: sum S_y (y_c - y_bottom) (m^3), scratch.
     moment: Vec<f64>,
+    /// Per box cell: sum of `integral (y - y_bottom)^2 / 2 n_y dA` over its pieces (m^4),
+    /// scratch.
+    second: Vec<f64>,
     /// Next free slot per cell while sorting, scratch.
     fill: Vec<u32>,
 }
@@ -256,6 +259,20 @@ impl Poly {
         }
         (s, c, total)
     }
+
+    /// `integral (y - y0)^2 dA` (m^4) over the (planar) polygon, exact: per triangle of the
+    /// fan, `A (f1^2 + f2^2 + f3^2 + f1 f2 + f2 f3 + f3 f1) / 6` with `f = y - y0` at its
+    /// corners.
+    fn y_second_moment(&self, y0: f64) -> f64 {
+        let p0 = self.v[0];
+        let mut total = 0.0;
+        for i in 1..self.n.saturating_sub(1) {
+            let ar = 0.5 * norm(cross(sub(self.v[i], p0), sub(self.v[i + 1], p0)));
+            let (f1, f2, f3) = (p0[1] - y0, self.v[i][1] - y0, self.v[i + 1][1] - y0);
+            total += ar * (f1 * f1 + f2 * f2 + f3 * f3 + f1 * f2 + f2 * f3 + f3 * f1) / 6.0;
+        }
+        total
+    }
 }
 
 #[inline]
@@ -324,9 +341,17 @@ fn clip_surface<B: LagrangianBody + ?Sized>(body: &B, grid: &Grid, out: &mut Geo
         dims = [0; 3];
     }
     out.fractions.reset(blo, dims);
+    let m = body.metrics();
+    out.fractions.motion = SolidMotion {
+        centre: m.centre_of_mass,
+        velocity: m.velocity,
+        angular_velocity: m.angular_velocity,
+    };
     let nc = dims[0] * dims[1] * dims[2];
     out.moment.clear();
     out.moment.resize(nc, 0.0);
+    out.second.clear();
+    out.second.resize(nc, 0.0);
     out.pieces.clear();
     if nc == 0 {
         out.start.clear();
@@ -386,6 +411,7 @@ fn clip_surface<B: LagrangianBody + ?Sized>(body: &B, grid: &Grid, out: &mut Geo
                             sf[k] += s[k];
                         }
                         out.moment[li] += s[1] * (c[1] - y0);
+                        out.second[li] += 0.5 * s[1] / area * px.y_second_moment(y0);
                         let l = barycentric(c, a, b, m);
                         let mut w = [0.25 * l[2]; 4];
                         w[t] += l[0];
@@ -416,6 +442,17 @@ fn clip_surface<B: LagrangianBody + ?Sized>(body: &B, grid: &Grid, out: &mut Geo
                 let sy = fr.surface[li][1];
                 let vs = out.moment[li] + h * above;
                 fr.open[li] = (1.0 - vs / h3).clamp(0.0, 1.0);
+                // The solid's moment about the cell's bottom, `integral (y - y0) dV`, by the
+                // divergence theorem as the volume: the pieces' `(y - y0)^2 / 2 n_y` plus
+                // the solid part of the top face at `h^2 / 2`; the open volume holds the
+                // rest of the cell's `h^4 / 2`.
+                let ms = out.second[li] + 0.5 * h2 * above;
+                let open_volume = fr.open[li] * h3;
+                fr.open_centroid[li] = if open_volume > 1e-12 * h3 {
+                    ((0.5 * h2 * h2 - ms) / open_volume - 0.5 * h).clamp(-0.5 * h, 0.5 * h)
+                } else {
+                    0.0
+                };
                 above += sy;
                 fr.aperture[1][i + dy[0] * (j + dy[1] * k)] = (1.0 - above / h2).clamp(0.0, 1.0);
             }

@@ -52,8 +52,13 @@
 //! neighbour along the body's outward normal there (the axis of the largest component of its
 //! surface's area vector; where it has no surface, the target it had, else its most open
 //! neighbour). Merged cells share one state: the group's mass and water volume over the
-//! group's open volume, and the mass is redistributed in proportion to the open volumes
-//! (conservative mixing). So no cell's pressure answers to a sliver of volume, and the
+//! group's open volume. A group full of water is mixed hydrostatically: its members carry
+//! the pressure `p_i = p0 + rho_g g . (x_g - x_i)` about the open volume's centroid `x_g`
+//! and the EOS's density at that pressure, `p0` such that the members hold the group's
+//! mass exactly; so a column at rest stays at rest through a group (one density for all
+//! members would leave each face next to the group off balance by `(rho_i / rho_g - 1) g`,
+//! `rho g h / (rho0 c^2)` of gravity). Other groups share one density, the mass in
+//! proportion to the open volumes (conservative mixing). So no cell's pressure answers to a sliver of volume, and the
 //! global stable step stays that of the plain water. A cell or group whose open fraction is
 //! still below [`SLIVER_OPEN_FRACTION`] (a sliver with no neighbour to merge with, or with
 //! too little water to merge) keeps its trace of water but holds no pressure.
@@ -72,6 +77,12 @@ pub const UNMERGE_OPEN_FRACTION: f64 = 0.6;
 /// Face mass at or below which the momentum pass leaves a face dry, relative to `rho0 h^3`
 /// (the water's `DRY_FACE_FRACTION`).
 pub const DRY_MASS_FRACTION: f64 = 1e-12;
+/// Aperture at or below which a face counts as closed by the body (-): the column sums
+/// leave round-off of order 1e-15 on faces the body covers.
+pub const CLOSED_APERTURE: f64 = 1e-12;
+/// Newton rounds of the hydrostatic mixing of a full group (each one halves the digits'
+/// error at least; the profile's pressure differences are `rho g h`, far below `rho0 c^2`).
+const HYDROSTATIC_NEWTON_ROUNDS: usize = 3;
 /// Share of its open volume a small cell's water must fill for the cell to merge (-).
 pub const MERGE_WATER_SHARE: f64 = 0.5;
 /// Open fraction of a cell or group below which it holds no pressure (-): a sliver whose
@@ -95,6 +106,37 @@ pub struct SolidFractions {
     /// Area vector `integral of n dA` (m^2) of the body's surface inside each box cell,
     /// `n` outward from the body.
     pub surface: Vec<[f64; 3]>,
+    /// Height (m) of the open volume's centroid above the cell's centre, per box cell (0
+    /// where the cell is open or closed): where the water of a cut cell sits, for its
+    /// potential energy ([`potential_correction`]).
+    pub open_centroid: Vec<f64>,
+    /// The body's mean motion, which the faces it closes take ([`close_faces`]).
+    pub motion: SolidMotion,
+}
+
+/// A body's mean rigid motion: `v(x) = v_c + omega x (x - x_c)`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SolidMotion {
+    /// Centre of mass `x_c` (m).
+    pub centre: [f64; 3],
+    /// Velocity of the centre `v_c` (m/s).
+    pub velocity: [f64; 3],
+    /// Angular velocity `omega` (rad/s).
+    pub angular_velocity: [f64; 3],
+}
+
+impl SolidMotion {
+    /// The rigid motion's velocity (m/s) at `x` (m).
+    #[inline]
+    pub fn velocity_at(&self, x: [f64; 3]) -> [f64; 3] {
+        let r = [x[0] - self.centre[0], x[1] - self.centre[1], x[2] - self.centre[2]];
+        let w = self.angular_velocity;
+        [
+            self.velocity[0] + w[1] * r[2] - w[2] * r[1],
+            self.velocity[1] + w[2] * r[0] - w[0] * r[2],
+            self.velocity[2] + w[0] * r[1] - w[1] * r[0],
+        ]
+    }
 }
 
 impl SolidFractions {
@@ -108,6 +150,8 @@ impl SolidFractions {
         self.open.resize(nc, 1.0);
         self.surface.clear();
         self.surface.resize(nc, [0.0; 3]);
+        self.open_centroid.clear();
+        self.open_centroid.resize(nc, 0.0);
         for a in 0..3 {
             let d = self.face_dims(a);
             self.aperture[a].clear();
@@ -250,6 +294,8 @@ pub struct CutScratch {
     /// Per group: mass, water, open volume, strain-rate numerator, open-volume-weighted
     /// gravity potential `sum theta (-g . x)` (m^2/s^2), member count.
     pub groups: Vec<[f64; 6]>,
+    /// Per group, its hydrostatic profile ([`hydrostatic_mixing`]).
+    pub profiles: Vec<GroupProfile>,
 }
 
 impl CutScratch {
@@ -273,6 +319,136 @@ impl CutScratch {
             .binary_search_by_key(&cell, |m| m.0)
             .ok()
             .map(|i| self.merged[i].1)
+    }
+}
+
+/// Most rows of cells a group may span for the hydrostatic mixing (a group beyond it, which
+/// the merges along the normal do not build, mixes at one density).
+pub const MAX_GROUP_ROWS: usize = 8;
+
+/// The hydrostatic profile of a merge group full of water: the pressure of each row of
+/// cells (index along y, gravity along -y) its members lie in.
+#[derive(Debug, Clone, Copy)]
+pub struct GroupProfile {
+    /// Highest row of the group's members.
+    pub top: usize,
+    /// Lowest row of the group's members.
+    pub bottom: usize,
+    /// Pressure of the water in the top row (Pa); NaN where the group mixes at one density.
+    pub p_top: f64,
+    /// The group's water fraction of its open volume (-).
+    pub alpha: f64,
+    /// Water mass the profile holds (kg) and its derivative in `p_top` (kg/Pa).
+    pub held: f64,
+    /// Derivative of `held` in `p_top` (kg/Pa).
+    pub held_slope: f64,
+    /// Pressure of each row from the top down (Pa).
+    pub p: [f64; MAX_GROUP_ROWS],
+    /// Derivative of each row's pressure in `p_top` (-).
+    pub slope: [f64; MAX_GROUP_ROWS],
+}
+
+impl Default for GroupProfile {
+    fn default() -> Self {
+        Self {
+            top: 0,
+            bottom: usize::MAX,
+            p_top: f64::NAN,
+            alpha: 0.0,
+            held: 0.0,
+            held_slope: 0.0,
+            p: [0.0; MAX_GROUP_ROWS],
+            slope: [0.0; MAX_GROUP_ROWS],
+        }
+    }
+}
+
+/// Hydrostatic mixing of the merge groups full of water (module docs, small cells).
+///
+/// Down the rows of a group the pressure follows the momentum pass's discrete balance at
+/// rest, the one [`super::Fluid::fill_hydrostatic`] starts from:
+/// `p_b - g h rho(p_b) / 2 = p_a + g h rho(p_a) / 2` for row `b` under row `a`, with `rho(p)`
+/// the EOS's density ([`Eos::density`]). The top row's pressure is found by Newton such that
+/// the members hold the group's mass, `sum_i rho(p_row(i)) alpha theta_i h^3 = M_g`
+/// (`held`, its slope carried down the rows exactly); the last round-off is taken up by
+/// scaling the densities by `M_g / held`. Groups that do not qualify (one member, not full,
+/// slivers, gravity off the y axis, more than [`MAX_GROUP_ROWS`] rows) keep `p_top` NaN.
+fn hydrostatic_mixing(scratch: &mut CutScratch, eos: &Eos, volume: f64, h: f64, gravity: [f64; 3]) {
+    let count = scratch.cells.len();
+    scratch.profiles.clear();
+    scratch.profiles.resize(count, GroupProfile::default());
+    if gravity[0] != 0.0 || gravity[2] != 0.0 || gravity[1] > 0.0 {
+        return;
+    }
+    for c in &scratch.cells {
+        let pr = &mut scratch.profiles[c.group];
+        pr.top = pr.top.max(c.coords[1]);
+        pr.bottom = pr.bottom.min(c.coords[1]);
+    }
+    let c1 = -gravity[1] * h / 2.0;
+    let k = eos.bulk_modulus();
+    // d rho / d p of the EOS (kg/m^3/Pa), 0 in tension.
+    let slope_of = |p: f64| {
+        if p > 0.0 {
+            let s = 1.0 - p / k;
+            eos.rho0 / (k * s * s)
+        } else {
+            0.0
+        }
+    };
+    for (g, pr) in scratch.profiles.iter_mut().enumerate() {
+        let [m_g, w_g, open_g, _, phi_g, members] = scratch.groups[g];
+        if members < 2.0
+            || open_g < SLIVER_OPEN_FRACTION
+            || m_g <= 2.0 * DRY_MASS_FRACTION * eos.rho0 * volume
+            || pr.top - pr.bottom >= MAX_GROUP_ROWS
+        {
+            continue;
+        }
+        let (a, rho_g, p_g, st) = classify(eos, open_g * volume, m_g, w_g / open_g);
+        if st != FULL || a <= 0.0 {
+            continue;
+        }
+        // First guess: the one-density group's pressure carried to the top row's centre.
+        let phi_top = -gravity[1] * (pr.top as f64 + 0.5) * h;
+        pr.p_top = p_g / a - rho_g * (phi_top - phi_g / open_g);
+        pr.alpha = a;
+    }
+    for round in 0..=HYDROSTATIC_NEWTON_ROUNDS {
+        for pr in scratch.profiles.iter_mut().filter(|pr| !pr.p_top.is_nan()) {
+            pr.p[0] = pr.p_top;
+            pr.slope[0] = 1.0;
+            for r in 1..=(pr.top - pr.bottom) {
+                let (pa, da) = (pr.p[r - 1], pr.slope[r - 1]);
+                let rhs = pa + c1 * eos.density(pa);
+                let mut pb = pa + 2.0 * c1 * eos.density(pa);
+                for _ in 0..4 {
+                    pb -= (pb - c1 * eos.density(pb) - rhs) / (1.0 - c1 * slope_of(pb));
+                }
+                pr.p[r] = pb;
+                pr.slope[r] = da * (1.0 + c1 * slope_of(pa)) / (1.0 - c1 * slope_of(pb));
+            }
+            pr.held = 0.0;
+            pr.held_slope = 0.0;
+        }
+        for c in &scratch.cells {
+            let pr = &mut scratch.profiles[c.group];
+            if pr.p_top.is_nan() {
+                continue;
+            }
+            let r = pr.top - c.coords[1];
+            let v = pr.alpha * c.open_new * volume;
+            pr.held += eos.density(pr.p[r]) * v;
+            pr.held_slope += slope_of(pr.p[r]) * pr.slope[r] * v;
+        }
+        if round == HYDROSTATIC_NEWTON_ROUNDS {
+            break;
+        }
+        for (pr, gs) in scratch.profiles.iter_mut().zip(&scratch.groups) {
+            if !pr.p_top.is_nan() && pr.held_slope > 0.0 {
+                pr.p_top -= (pr.held - gs[0]) / pr.held_slope;
+            }
+        }
     }
 }
 
@@ -401,7 +577,9 @@ pub fn finish_cells(
     scratch.groups.resize(count, [0.0; 6]);
     let potential = |c: [usize; 3]| -> f64 { -(0..3).map(|a| gravity[a] * (c[a] as f64 + 0.5) * h).sum::<f64>() };
     for i in 0..count {
+        // Full compression: every cell points at its group's representative.
         let g = find(&mut scratch.cells, i);
+        scratch.cells[i].group = g;
         let c = scratch.cells[i];
         let s = &mut scratch.groups[g];
         s[0] += c.mass;
@@ -411,11 +589,21 @@ pub fn finish_cells(
         s[4] += c.open_new * potential(c.coords);
         s[5] += 1.0;
     }
+    hydrostatic_mixing(scratch, eos, volume, h, gravity);
     for i in 0..count {
         let g = scratch.cells[i].group;
         let c = scratch.cells[i];
         let [m_g, w_g, open_g, rate_g, phi_g, members] = scratch.groups[g];
-        let (mass, state) = if open_g > 0.0 {
+        let profile = &scratch.profiles[g];
+        let hydrostatic = !profile.p_top.is_nan();
+        let (mass, state) = if hydrostatic {
+            // Each member at the EOS's density of its row's pressure: the faces between the
+            // group and open water see the densities a column at rest has, and the group's
+            // water is conserved to round-off.
+            let rho = eos.density(profile.p[profile.top - c.coords[1]]) * (m_g / profile.held);
+            let a = profile.alpha;
+            (rho * a * c.open_new * volume, (a, rho, a * eos.pressure(rho), FULL))
+        } else if open_g > 0.0 {
             let v_open = open_g * volume;
             let st = classify(eos, v_open, m_g, w_g / open_g);
             // Conservative mixing: the group's water in proportion to the open volumes.
@@ -444,7 +632,7 @@ pub fn finish_cells(
             // its open volume's centroid, and each member adds the hydrostatic difference
             // `rho_w (phi_g - phi_i)`, so the faces inside the group balance gravity as in open
             // water and the body's surface pieces there feel their own depth.
-            if members > 1.0 && st == FULL {
+            if members > 1.0 && st == FULL && !hydrostatic {
                 (a, rho, (p + rho * (phi_g / open_g - potential(c.coords))).max(0.0), st)
             } else {
                 (a, rho, p, st)
@@ -581,6 +769,75 @@ pub fn correct_momentum(
         }
     }
     impulse
+}
+
+/// Faces the body closes (`a_f` at most [`CLOSED_APERTURE`] in `new`) take the body's velocity there,
+/// [`SolidMotion::velocity_at`] at the face's centre (`origin` (m) and `h` (m) of the grid):
+/// no water flows through them, so the momentum pass gives them nothing meaningful, and left
+/// alone they accelerate the traces of water inside the body (free fall where no pressure
+/// holds it), which the open faces next to them then see through the advection and viscous
+/// stencils and the stable step through the largest speed. With the body's velocity they
+/// are the wall's value in those stencils, and a face the body uncovers starts with it.
+pub fn close_faces(new: &SolidFractions, n: [usize; 3], origin: [f64; 3], h: f64, vel: [&mut [f64]; 3]) {
+    for (a, v) in vel.into_iter().enumerate() {
+        for (lf, f) in box_faces(new, a).enumerate() {
+            if new.aperture[a][lf] > CLOSED_APERTURE
+                || f[a] == 0
+                || f[a] >= n[a]
+                || (0..3).any(|b| b != a && f[b] >= n[b])
+            {
+                continue;
+            }
+            let x: [f64; 3] = std::array::from_fn(|b| origin[b] + (f[b] as f64 + if b == a { 0.0 } else { 0.5 }) * h);
+            v[face_index(n, a, f)] = new.motion.velocity_at(x)[a];
+        }
+    }
+}
+
+/// The kinetic energy (J) the cut faces of `fr`'s box carry beyond what the plain books
+/// count: per interior face next to a cut cell, `(a_f m_o - m_f) u^2 / 2`. The water a cut
+/// face moves is `a_f m_o` (the inertia of item 1, never below `m_f` per unit aperture), so
+/// its kinetic energy is `a_f m_o u^2 / 2`, the one whose rate is the pressure power through
+/// the open part, `a_f h^2 (p_L - p_R) u`; a closed face carries none.
+pub fn kinetic_correction(fr: &SolidFractions, n: [usize; 3], mass: &[f64], vel: [&[f64]; 3]) -> f64 {
+    let mut sum = 0.0;
+    for (a, v) in vel.into_iter().enumerate() {
+        for (lf, f) in box_faces(fr, a).enumerate() {
+            if f[a] == 0 || f[a] >= n[a] || (0..3).any(|b| b != a && f[b] >= n[b]) {
+                continue;
+            }
+            let r = f;
+            let mut l = f;
+            l[a] -= 1;
+            if fr.open_at(l) == 1.0 && fr.open_at(r) == 1.0 {
+                continue;
+            }
+            let m_f = 0.5 * (mass[cell_index(n, l)] + mass[cell_index(n, r)]);
+            let m_o = open_face_mass(fr, n, mass, l, r).max(m_f);
+            let u = v[face_index(n, a, f)];
+            sum += 0.5 * (fr.aperture[a][lf] * m_o - m_f) * u * u;
+        }
+    }
+    sum
+}
+
+/// The potential energy (J) of the cut cells' water beyond the plain books, which put a
+/// cell's water at its centre: `sum M_c (-g_y) dy_c` with `dy_c` the open volume's centroid
+/// above the centre ([`SolidFractions::open_centroid`]; gravity along y, as the water's
+/// hydrostatic start has it). The water a body displaces then changes the books by the
+/// buoyancy's work, the force the body feels from the pressure on its surface at the
+/// pieces' own depths.
+pub fn potential_correction(fr: &SolidFractions, n: [usize; 3], mass: &[f64], gravity_y: f64) -> f64 {
+    let mut sum = 0.0;
+    for c in box_cells(fr.lo, std::array::from_fn(|k| (fr.lo[k] + fr.dims[k]).min(n[k]))) {
+        if let Some(l) = fr.local_cell(c) {
+            let dy = fr.open_centroid[l];
+            if dy != 0.0 {
+                sum -= mass[cell_index(n, c)] * gravity_y * dy;
+            }
+        }
+    }
+    sum
 }
 
 /// The mean aperture over the step of the `axis`-face `f` (module docs, item 2).

@@ -102,7 +102,7 @@ pub(crate) mod vof;
 pub use boundary::{Boundaries, BoundaryKind};
 pub use config::{FluidConfig, PHYSICAL_SOUND_SPEED, SoundSpeed, Transport, WaterProperties};
 pub use coupling::FluidSample;
-pub use cut::SolidFractions;
+pub use cut::{SolidFractions, SolidMotion};
 pub use eos::Eos;
 pub use error::FluidError;
 pub use grid::{Axis, Grid};
@@ -149,6 +149,12 @@ pub struct Fluid {
     cut: cut::CutScratch,
     /// Impulse the water received through obstructed faces so far (N s): minus the body's.
     cut_impulse: [f64; 3],
+    /// Kinetic energy of the cut faces after the last step beyond the plain books (J,
+    /// [`cut::kinetic_correction`]); 0 after a plain step.
+    cut_kinetic: f64,
+    /// Potential energy of the cut cells' water beyond the plain books (J,
+    /// [`cut::potential_correction`]), for the fractions of the last step or carve.
+    cut_potential: f64,
 }
 
 impl Fluid {
@@ -216,6 +222,8 @@ impl Fluid {
             upd_acc: vec![UpdateAcc::default(); cell_chunks],
             cut: cut::CutScratch::default(),
             cut_impulse: [0.0; 3],
+            cut_kinetic: 0.0,
+            cut_potential: 0.0,
         };
         fluid.refresh_cells();
         Ok(fluid)
@@ -404,6 +412,9 @@ impl Fluid {
             self.buf.pmom[ci] = p;
             self.buf.state[ci] = st;
         }
+        let vel = [&self.buf.vel[0][..], &self.buf.vel[1][..], &self.buf.vel[2][..]];
+        self.cut_kinetic = cut::kinetic_correction(fr, n, &self.buf.mass, vel);
+        self.cut_potential = cut::potential_correction(fr, n, &self.buf.mass, self.config.gravity[1]);
     }
 
     fn step_inner(&mut self, dt: f64, cut_fr: Option<(&SolidFractions, &SolidFractions)>) -> Result<(), FluidError> {
@@ -515,11 +526,12 @@ impl Fluid {
             tot.viscous += visc0;
             tot.viscous += visc1;
             tot.viscous += visc2;
-            if let Some((old, _)) = cut_fr {
+            if let Some((old, new)) = cut_fr {
                 let imp = cut::correct_momentum(old, n, h, dt, mprm.m_tiny, mass, pmom, [vt0, vt1, vt2]);
                 for a in 0..3 {
                     self.cut_impulse[a] += imp[a];
                 }
+                cut::close_faces(new, n, self.grid.origin, h, [vt0, vt1, vt2]);
             }
             // Coupling forces, only on the faces they touch.
             let ff = &mut self.force_faces;
@@ -729,6 +741,16 @@ impl Fluid {
                 time: self.time,
             });
         }
+        (self.cut_kinetic, self.cut_potential) = match cut_fr {
+            Some((_, new)) => {
+                let vel = [&self.buf.vel[0][..], &self.buf.vel[1][..], &self.buf.vel[2][..]];
+                (
+                    cut::kinetic_correction(new, n, &self.buf.mass, vel),
+                    cut::potential_correction(new, n, &self.buf.mass, self.config.gravity[1]),
+                )
+            }
+            None => (0.0, 0.0),
+        };
         self.time += dt;
         self.steps += 1;
         Ok(())
@@ -748,9 +770,9 @@ impl Fluid {
             sound_speed_lowered: self.config.water.sound_speed.is_lowered(),
             water_mass,
             momentum,
-            kinetic_energy: ke,
+            kinetic_energy: ke + self.cut_kinetic,
             compression_energy: ce,
-            potential_energy: pe,
+            potential_energy: pe + self.cut_potential,
             external_work: self.totals.external_work,
             external_impulse: self.totals.external_impulse,
             dropped_impulse: self.totals.dropped_impulse,
