@@ -771,13 +771,18 @@ pub fn correct_momentum(
     impulse
 }
 
-/// Faces the body closes (`a_f` at most [`CLOSED_APERTURE`] in `new`) take the body's velocity there,
-/// [`SolidMotion::velocity_at`] at the face's centre (`origin` (m) and `h` (m) of the grid):
-/// no water flows through them, so the momentum pass gives them nothing meaningful, and left
-/// alone they accelerate the traces of water inside the body (free fall where no pressure
-/// holds it), which the open faces next to them then see through the advection and viscous
-/// stencils and the stable step through the largest speed. With the body's velocity they
-/// are the wall's value in those stencils, and a face the body uncovers starts with it.
+/// Faces the body closes (`a_f` at most [`CLOSED_APERTURE`] in `new`) take the mean of their
+/// open neighbours of the same component, or, deep in the body with none, the body's velocity
+/// ([`SolidMotion::velocity_at`] at the face's centre; `origin` (m) and `h` (m) of the grid).
+/// No water flows through a closed face, so the momentum pass gives it nothing meaningful:
+/// left alone it accelerates the traces of water inside the body (free fall where no
+/// pressure holds them, about 1 m/s within 0.1 s), which the open faces next to it then see
+/// through the advection and viscous stencils, and the stable step through the largest
+/// speed. The neighbours' mean is a zero gradient into the body in those stencils (a slip
+/// wall: the body's own velocity there would drag the water along the surface like a
+/// no-slip wall through the upwind advection), and a face the body uncovers starts with the
+/// water's motion beside it. Serial, reading only open faces, so the result does not depend
+/// on the order.
 pub fn close_faces(new: &SolidFractions, n: [usize; 3], origin: [f64; 3], h: f64, vel: [&mut [f64]; 3]) {
     for (a, v) in vel.into_iter().enumerate() {
         for (lf, f) in box_faces(new, a).enumerate() {
@@ -788,8 +793,37 @@ pub fn close_faces(new: &SolidFractions, n: [usize; 3], origin: [f64; 3], h: f64
             {
                 continue;
             }
-            let x: [f64; 3] = std::array::from_fn(|b| origin[b] + (f[b] as f64 + if b == a { 0.0 } else { 0.5 }) * h);
-            v[face_index(n, a, f)] = new.motion.velocity_at(x)[a];
+            // The mean of the open neighbours of the same component (zero gradient into the
+            // body: its stencils see the water's own motion, free slip), else the body's.
+            let (mut sum, mut count) = (0.0, 0.0);
+            for b in 0..3 {
+                let top = if b == a { n[b] } else { n[b] - 1 };
+                for up in [false, true] {
+                    let mut g = f;
+                    if up {
+                        if g[b] >= top {
+                            continue;
+                        }
+                        g[b] += 1;
+                    } else {
+                        if g[b] == 0 {
+                            continue;
+                        }
+                        g[b] -= 1;
+                    }
+                    if new.aperture_at(a, g) > CLOSED_APERTURE {
+                        sum += v[face_index(n, a, g)];
+                        count += 1.0;
+                    }
+                }
+            }
+            v[face_index(n, a, f)] = if count > 0.0 {
+                sum / count
+            } else {
+                let x: [f64; 3] =
+                    std::array::from_fn(|b| origin[b] + (f[b] as f64 + if b == a { 0.0 } else { 0.5 }) * h);
+                new.motion.velocity_at(x)[a]
+            };
         }
     }
 }
