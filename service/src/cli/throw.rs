@@ -3,7 +3,11 @@
 //! impacts and the throw's totals (or, with `--json`, the report as JSON on stdout), and writes
 //! `throw.json`, `skips.csv` and `trajectory.svg` into `--output DIR`.
 //!
-//! The scenario flags are those of `ricochet run` (the model is always the ROM).
+//! The scenario flags are those of `ricochet run`. The model is the ROM unless the CEL is
+//! asked for by name, with `--model cel` or `model = "cel"` in the scenario file: then every
+//! impact is a CEL run and the deformable ball flies between them
+//! ([`ricochet_solver::throw::cel`]; minutes per impact, not milliseconds). The default
+//! scenario's model (`cel`) does not count as asking.
 use anyhow::Context;
 use clap::Args;
 use ricochet_solver::run::RunControl;
@@ -46,7 +50,11 @@ pub fn run(args: ThrowArgs) -> anyhow::Result<()> {
         return run_study(path, &args);
     }
     let mut scenario = scenario_from_args(&args.run)?;
-    scenario.model = ricochet_solver::scenario::ModelKind::Rom;
+    scenario.model = if asks_for_cel(&args.run)? {
+        ricochet_solver::scenario::ModelKind::Cel
+    } else {
+        ricochet_solver::scenario::ModelKind::Rom
+    };
     if let Some(w) = args.spin {
         scenario.impact.spin = w;
     }
@@ -74,6 +82,26 @@ pub fn run(args: ThrowArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Whether the CEL is asked for by name: `--model cel`, or (without `--model`) a scenario
+/// file whose top-level `model` is `"cel"`.
+fn asks_for_cel(args: &RunArgs) -> anyhow::Result<bool> {
+    if let Some(m) = &args.model {
+        return Ok(m == "cel");
+    }
+    let Some(path) = &args.scenario else {
+        return Ok(false);
+    };
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let model = if path.extension().is_some_and(|e| e == "json") {
+        let v: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("in {}", path.display()))?;
+        v.get("model").and_then(|m| m.as_str()).map(str::to_string)
+    } else {
+        let v: toml::Table = toml::from_str(&text).with_context(|| format!("in {}", path.display()))?;
+        v.get("model").and_then(|m| m.as_str()).map(str::to_string)
+    };
+    Ok(model.as_deref() == Some("cel"))
+}
+
 /// The human-readable table of a throw.
 pub fn table(r: &ThrowReport) -> String {
     let mut out = String::from(
@@ -95,7 +123,7 @@ pub fn table(r: &ThrowReport) -> String {
     }
     out.push_str(&format!(
         "skips {}  range {:.3} m  ends {:?}  energy left {:.1} %  to water {:.3} J  dissipated {:.3} J  \
-         vibration dropped {:.3} J  air drag {:.3} J  balance error {:.1e}  ({:.1} ms)\n",
+         vibration dropped {:.3} J  air drag {:.3} J{}  balance error {:.1e}  ({:.1} ms)\n",
         r.skip_count,
         r.range,
         r.end,
@@ -104,6 +132,14 @@ pub fn table(r: &ThrowReport) -> String {
         r.dissipation,
         r.vibration_dropped,
         r.air_drag_work,
+        if r.scenario.model == ricochet_solver::scenario::ModelKind::Cel {
+            format!(
+                "  interface {:.3} J  dissipated in flight {:.3} J  CEL balance residuals {:.3} J",
+                r.interface_work, r.flight_dissipation, r.impact_energy_error
+            )
+        } else {
+            String::new()
+        },
         r.balance_error,
         1e3 * r.wall_time
     ));

@@ -44,13 +44,13 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::coupling::{Coupling, CutCellCoupling};
-use crate::fem::{Body, LagrangianBody};
+use crate::fem::{Body, EnergySnapshot, LagrangianBody};
 use crate::fluid::Fluid;
 use crate::metrics::{Sample, Summary, TimeSeries, settled_outcome_for};
 use crate::run_types::{Progress, RunControl, RunError, RunReport, StopReason};
 use crate::scenario::{ModelKind, SOLVER_VERSION, Scenario};
 
-pub use setup::{CelModel, build};
+pub use setup::{CelModel, InitialBall, build, build_with_state};
 
 /// Contact means a coupling force above this fraction of the sphere's weight (-).
 pub const CONTACT_FORCE_FRACTION: f64 = 0.05;
@@ -147,6 +147,7 @@ pub struct CelSimulation {
     weight: f64,
     water_energy0: f64,
     water_mass0: f64,
+    start_energy: Option<EnergySnapshot>,
 }
 
 impl CelSimulation {
@@ -161,7 +162,12 @@ impl CelSimulation {
         let mirror = body.mesh().mirror_factor();
         let weight = body.metrics().mass * water.config().gravity[1].abs();
         let wl = water.ledger();
+        let start_energy = match &body {
+            Body::Deformable(solid) => Some(solid.energy_snapshot()),
+            Body::Rigid(_) => None,
+        };
         Self {
+            start_energy,
             body,
             water,
             coupling,
@@ -192,6 +198,11 @@ impl CelSimulation {
     /// The sphere, to prescribe its motion.
     pub fn body_mut(&mut self) -> &mut Body {
         &mut self.body
+    }
+
+    /// The sphere, taking the simulation apart (e.g. to fly it on after the impact).
+    pub fn into_body(self) -> Body {
+        self.body
     }
 
     /// The water.
@@ -430,10 +441,56 @@ pub fn run_with_outputs(
     control: &RunControl,
     output: Option<&output::OutputOptions>,
 ) -> Result<CelReport, RunError> {
+    run_inner(scenario, control, output, None).map(|(report, _)| report)
+}
+
+/// One impact of a ball that may start in a given state: the result of [`run_from_state`].
+#[derive(Debug)]
+pub struct CelImpact {
+    /// The run's report, as [`run_detailed`] (no files).
+    pub report: CelReport,
+    /// The sphere at the end of the run (its last step taken; external forces cleared).
+    pub body: Body,
+    /// The deformable sphere's energies at the start (simulated part, J); `None` for a rigid
+    /// sphere.
+    pub start_energy: Option<EnergySnapshot>,
+    /// Energy the penalty interface absorbed over the run (whole sphere, J); 0 with cut cells.
+    pub interface_work: f64,
+}
+
+/// Runs a scenario with the CEL model, the deformable ball starting in `initial` when given
+/// ([`setup::build_with_state`]): the same run as [`run_detailed`] otherwise (with `None` it
+/// is that run, step for step), handing back the sphere at its end.
+pub fn run_from_state(
+    scenario: &Scenario,
+    control: &RunControl,
+    initial: Option<InitialBall<'_>>,
+) -> Result<CelImpact, RunError> {
+    let (report, sim) = run_inner(scenario, control, None, initial)?;
+    let interface_work = if sim.cut.is_some() {
+        0.0
+    } else {
+        sim.mirror * sim.coupling.ledger().interface_work
+    };
+    let start_energy = sim.start_energy;
+    Ok(CelImpact {
+        report,
+        body: sim.into_body(),
+        start_energy,
+        interface_work,
+    })
+}
+
+fn run_inner(
+    scenario: &Scenario,
+    control: &RunControl,
+    output: Option<&output::OutputOptions>,
+    initial: Option<InitialBall<'_>>,
+) -> Result<(CelReport, CelSimulation), RunError> {
     let started = Instant::now();
     scenario.validate()?;
     let eff = scenario.effective();
-    let mut sim = CelSimulation::new(setup::build(&eff)?, eff.sphere.radius);
+    let mut sim = CelSimulation::new(setup::build_with_state(&eff, initial)?, eff.sphere.radius);
     let mut writer = output
         .map(|o| output::SnapshotWriter::with_options(o, &eff))
         .transpose()?;
@@ -540,7 +597,7 @@ pub fn run_with_outputs(
         w.finish(&mut cel)?;
         cel.files = w.files;
     }
-    Ok(cel)
+    Ok((cel, sim))
 }
 
 fn check_finite(s: &Sample) -> Result<(), RunError> {

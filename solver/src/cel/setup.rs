@@ -14,8 +14,15 @@
 //! * Coupling: n x n points per surface face with n = max(coupling.points_per_edge,
 //!   ceil(2 a / h)) (at most 8), a the mean surface face edge and h the cell, so points are
 //!   at most half a cell apart however coarse the sphere mesh is.
+//! * Initial state ([`build_with_state`]): instead of the undeformed ball moving rigidly, a
+//!   deformable ball may start in a given [`BallState`] (its shape, nodal velocities and
+//!   viscoelastic memory, e.g. the landing of a free flight), with its centre of mass at a
+//!   given point; the water, the tank and the coupling are those of the scenario, built around
+//!   the ball where it is.
 use crate::coupling::{Coupling, CouplingParams, CutCellCoupling};
-use crate::fem::{Body, FemError, LagrangianBody, RigidBody, RigidOptions, Solid, SolidOptions, WATER_DENSITY};
+use crate::fem::{
+    BallState, Body, FemError, LagrangianBody, RigidBody, RigidOptions, Solid, SolidOptions, WATER_DENSITY,
+};
 use crate::fluid::{self, Fluid, FluidConfig, SoundSpeed, WaterProperties};
 use crate::run_types::RunError;
 use crate::scenario::{BoundaryKind, CouplingKind, Scenario, ScenarioError};
@@ -150,6 +157,43 @@ pub fn points_per_edge(body: &dyn LagrangianBody, requested: usize, h: f64) -> u
 
 /// The coupled model of a validated scenario (extensions already applied).
 pub fn build(s: &Scenario) -> Result<CelModel, RunError> {
+    build_with_state(s, None)
+}
+
+/// A ball's start in place of the scenario's: its state and where its centre of mass goes
+/// (m).
+#[derive(Debug, Clone, Copy)]
+pub struct InitialBall<'a> {
+    /// The deformable ball's state.
+    pub state: &'a BallState,
+    /// Centre of mass at the start (m); z must be 0 (the half model's plane).
+    pub centre: [f64; 3],
+}
+
+/// The sphere of a scenario, or with `initial` the scenario's deformable sphere put in that
+/// state ([`Solid::set_ball_state`]).
+pub fn build_body_with_state(s: &Scenario, initial: Option<InitialBall<'_>>) -> Result<Body, RunError> {
+    let mut body = build_body(s)?;
+    if let Some(init) = initial {
+        match &mut body {
+            Body::Deformable(solid) => solid
+                .set_ball_state(init.state, init.centre)
+                .map_err(|source| RunError::Fem { time: 0.0, source })?,
+            Body::Rigid(_) => {
+                return Err(RunError::Scenario(ScenarioError::Invalid {
+                    field: "sphere.rigid".into(),
+                    value: 1.0,
+                    reason: "an initial ball state is that of a deformable ball".into(),
+                }));
+            }
+        }
+    }
+    Ok(body)
+}
+
+/// The coupled model of a validated scenario (extensions already applied), the ball
+/// starting in `initial` when given (module docs); `None` is [`build`].
+pub fn build_with_state(s: &Scenario, initial: Option<InitialBall<'_>>) -> Result<CelModel, RunError> {
     if s.tank.boundaries.z_min != BoundaryKind::Symmetry {
         return Err(RunError::Scenario(ScenarioError::Invalid {
             field: "tank.boundaries.z_min".into(),
@@ -158,7 +202,7 @@ pub fn build(s: &Scenario) -> Result<CelModel, RunError> {
         }));
     }
     let mut water = build_water(s)?;
-    let body = build_body(s)?;
+    let body = build_body_with_state(s, initial)?;
     let h = water.grid().h;
     let params = CouplingParams::from_spec(&s.coupling, water.eos().rho0, water.eos().c, h);
     let n = points_per_edge(&body, s.coupling.points_per_edge, h);

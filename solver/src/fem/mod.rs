@@ -58,7 +58,7 @@ pub use hourglass::HourglassControl;
 pub use ledger::EnergyLedger;
 pub use nodal::{Nodal, NodalMut};
 pub use rigid::{MassProperties, RigidBody, RigidOptions};
-pub use solid::{Solid, SolidOptions};
+pub use solid::{BallState, EnergySnapshot, Solid, SolidOptions};
 
 /// Gravitational acceleration of the seed case (m/s^2), section 6.
 pub const STANDARD_GRAVITY: f64 = 9.81;

@@ -693,6 +693,259 @@ impl Solid {
     }
 }
 
+/// A deformable ball's state at one instant t^n, free of external forces: what a solid
+/// carries from one phase of a throw to the next (an impact, a flight, the next impact).
+///
+/// * the centre of mass c (m) and the nodal offsets r_a = x_a - c (m);
+/// * the synchronized nodal velocities v_a^n = v_a^(n-1/2) + dt_(n-1) / 2 a_a^n with
+///   a_a^n = f_int,a(x^n) / m_a + g (m/s): the leapfrog's half-step velocity brought to t^n, so
+///   that a solid started from it (whose first step kicks v^(1/2) = v^n + dt / 2 a^n) goes on
+///   with the same arithmetic as the solid it came from;
+/// * every element's internal variables: the Prony branch stresses and the previous S0
+///   (the viscoelastic memory), the last F and P and, for the selective-reduced element, the
+///   node coordinates (stored relative to c) and forces of the last evaluation (its stress
+///   work increment).
+///
+/// The mesh, materials and options are not part of it: it is applied to a solid built on the
+/// same mesh ([`Solid::set_ball_state`]). A cavity's gas is adiabatic, a function of the
+/// cavity volume, so it follows from the positions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BallState {
+    centre: [f64; 3],
+    offset: [Vec<f64>; 3],
+    velocity: [Vec<f64>; 3],
+    elements: ElementBuffers,
+    selective_reduced: bool,
+}
+
+impl BallState {
+    /// Centre of mass (m) when the state was taken (of the whole ball for a half model).
+    pub fn centre(&self) -> [f64; 3] {
+        self.centre
+    }
+
+    /// Nodal positions relative to the centre of mass, r_a = x_a - c (m).
+    pub fn offsets(&self) -> Nodal<'_> {
+        Nodal {
+            x: &self.offset[0],
+            y: &self.offset[1],
+            z: &self.offset[2],
+        }
+    }
+
+    /// Synchronized nodal velocities v^n (m/s).
+    pub fn velocities(&self) -> Nodal<'_> {
+        Nodal {
+            x: &self.velocity[0],
+            y: &self.velocity[1],
+            z: &self.velocity[2],
+        }
+    }
+
+    /// The Prony internal variables of every element (layout of
+    /// [`crate::material::ViscoHyperelastic`], `state_len` per material point).
+    pub fn viscous_state(&self) -> &[f64] {
+        &self.elements.viscous
+    }
+}
+
+/// The energies of a solid at the instant of its current positions (J, simulated part):
+/// unlike the ledger (one step behind, at t^n of the last step) this is the instant of
+/// [`Solid::ball_state`].
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct EnergySnapshot {
+    /// Kinetic energy 1/2 sum m_a |v_a^n|^2 of the synchronized velocities (J).
+    pub kinetic: f64,
+    /// Strain energy stored by the material, cavity gas included (J).
+    pub strain: f64,
+    /// Hourglass and distortion-control energy (J).
+    pub hourglass: f64,
+    /// Gravity potential -sum m_a g . x_a, from the origin (J).
+    pub gravity: f64,
+    /// Viscous dissipation since the solid's start or its last [`Solid::set_ball_state`] (J).
+    pub dissipation: f64,
+}
+
+impl EnergySnapshot {
+    /// Mechanical energy: kinetic + strain + hourglass + gravity (J).
+    pub fn mechanical(&self) -> f64 {
+        self.kinetic + self.strain + self.hourglass + self.gravity
+    }
+}
+
+impl Solid {
+    /// The synchronized velocity v^n of node `a` (module docs of [`BallState`]), with the
+    /// external forces now set (zero after a step).
+    #[inline]
+    fn synchronized_velocity(&self, a: usize) -> [f64; 3] {
+        let half_prev = 0.5 * self.previous_dt.unwrap_or(0.0);
+        let inv = 1.0 / self.mass[a];
+        let g = self.options.gravity;
+        let mut acc = [
+            (self.fx[a] + self.ex[a]) * inv + g[0],
+            (self.fy[a] + self.ey[a]) * inv + g[1],
+            (self.fz[a] + self.ez[a]) * inv + g[2],
+        ];
+        let mut v = [self.vx[a], self.vy[a], self.vz[a]];
+        if self.constrained_z[a] {
+            acc[2] = 0.0;
+            v[2] = 0.0;
+        }
+        std::array::from_fn(|i| v[i] + half_prev * acc[i])
+    }
+
+    /// The ball's state now ([`BallState`]).
+    pub fn ball_state(&self) -> BallState {
+        let c = self.metrics().centre_of_mass;
+        let n = self.x.len();
+        let mut velocity = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        for a in 0..n {
+            let v = self.synchronized_velocity(a);
+            for i in 0..3 {
+                velocity[i][a] = v[i];
+            }
+        }
+        let selective_reduced = self.options.formulation == ElementFormulation::SelectiveReduced;
+        let mut elements = self.elements.clone();
+        if selective_reduced {
+            shift_history_nodes(&mut elements.history, c, -1.0);
+        }
+        BallState {
+            centre: c,
+            offset: [
+                self.x.iter().map(|x| x - c[0]).collect(),
+                self.y.iter().map(|y| y - c[1]).collect(),
+                self.z.iter().map(|z| z - c[2]).collect(),
+            ],
+            velocity,
+            elements,
+            selective_reduced,
+        }
+    }
+
+    /// Puts the solid in `state` with its centre of mass at `centre` (m): x_a = centre + r_a,
+    /// the state's velocities and element variables. The solid then starts anew: its next
+    /// step is a first step from v^n (which continues the leapfrog of the solid the state came
+    /// from), and its ledger (external work, gravity potential, viscous dissipation) counts
+    /// from here. A half model keeps its plane: `centre[2]` must be 0.
+    pub fn set_ball_state(&mut self, state: &BallState, centre: [f64; 3]) -> Result<(), FemError> {
+        let n = self.x.len();
+        let bad = |field: &'static str, value: f64, reason: &'static str| {
+            Err(FemError::InvalidParameter { field, value, reason })
+        };
+        if state.offset[0].len() != n {
+            return bad(
+                "ball_state",
+                state.offset[0].len() as f64,
+                "has another node count than the solid",
+            );
+        }
+        if state.elements.viscous.len() != self.elements.viscous.len()
+            || state.elements.history.len() != self.elements.history.len()
+        {
+            return bad(
+                "ball_state",
+                state.elements.viscous.len() as f64,
+                "has another element layout than the solid",
+            );
+        }
+        let selective_reduced = self.options.formulation == ElementFormulation::SelectiveReduced;
+        if state.selective_reduced != selective_reduced {
+            return bad("ball_state", f64::NAN, "comes from another element formulation");
+        }
+        if centre.iter().any(|c| !c.is_finite()) {
+            return bad("centre", f64::NAN, "must be finite");
+        }
+        if self.mesh.symmetry == Symmetry::PlaneZ && centre[2] != 0.0 {
+            return bad("centre[2]", centre[2], "a half model is centred on its plane z = 0");
+        }
+        for a in 0..n {
+            self.x[a] = centre[0] + state.offset[0][a];
+            self.y[a] = centre[1] + state.offset[1][a];
+            self.z[a] = centre[2] + state.offset[2][a];
+            self.vx[a] = state.velocity[0][a];
+            self.vy[a] = state.velocity[1][a];
+            self.vz[a] = state.velocity[2][a];
+        }
+        self.elements.clone_from(&state.elements);
+        if selective_reduced {
+            shift_history_nodes(&mut self.elements.history, centre, 1.0);
+        }
+        self.ex.fill(0.0);
+        self.ey.fill(0.0);
+        self.ez.fill(0.0);
+        // The same configuration and no elapsed time: the Prony variables and the stress work
+        // are unchanged (up to the translation's round-off).
+        self.evaluate_internal(0.0)?;
+        // Dissipation counts from here: work = stored.
+        for s in self.elements.scalars.chunks_exact_mut(SCALARS) {
+            s[S_WORK] = s[S_STORED];
+        }
+        self.previous_dt = None;
+        self.ledger = EnergyLedger::default();
+        self.external_work = 0.0;
+        self.gravity_potential0 = 0.0;
+        Ok(())
+    }
+
+    /// The energies now ([`EnergySnapshot`]), without allocating.
+    pub fn energy_snapshot(&self) -> EnergySnapshot {
+        let g = self.options.gravity;
+        let (mut kinetic, mut gravity) = (0.0, 0.0);
+        for a in 0..self.x.len() {
+            let v = self.synchronized_velocity(a);
+            let m = self.mass[a];
+            kinetic += 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+            gravity -= m * (g[0] * self.x[a] + g[1] * self.y[a] + g[2] * self.z[a]);
+        }
+        let (stored, hourglass, work) = self.element_energies();
+        let elastic = self.layers.iter().all(|l| l.material.model.prony.terms.is_empty());
+        EnergySnapshot {
+            kinetic,
+            strain: stored + if self.cavity.is_some() { self.cavity_energy } else { 0.0 },
+            hourglass,
+            gravity,
+            dissipation: if elastic { 0.0 } else { work - stored },
+        }
+    }
+
+    /// Lowest y over the surface nodes (m), of the current positions.
+    pub fn surface_min_y(&self) -> f64 {
+        self.mesh
+            .surface_nodes
+            .iter()
+            .fold(f64::INFINITY, |lo, &a| lo.min(self.y[a]))
+    }
+
+    /// Velocity of the centre of mass (m/s) from the nodal velocities of the last step,
+    /// v^(n-1/2), in the plane of a half model (x, y; z of the whole body is 0).
+    pub fn centre_velocity(&self) -> [f64; 3] {
+        let (mut m, mut p) = (0.0, [0.0; 3]);
+        for a in 0..self.x.len() {
+            m += self.mass[a];
+            p[0] += self.mass[a] * self.vx[a];
+            p[1] += self.mass[a] * self.vy[a];
+            p[2] += self.mass[a] * self.vz[a];
+        }
+        if self.mesh.symmetry == Symmetry::PlaneZ {
+            p[2] = 0.0;
+        }
+        p.map(|p| p / m)
+    }
+}
+
+/// Adds `sign` x `centre` (m) to the node coordinates the selective-reduced element keeps in
+/// its history (slots 24..48 of each element).
+fn shift_history_nodes(history: &mut [f64], centre: [f64; 3], sign: f64) {
+    for h in history.chunks_exact_mut(super::internal_force::HISTORY) {
+        for a in 0..8 {
+            for i in 0..3 {
+                h[24 + 3 * a + i] += sign * centre[i];
+            }
+        }
+    }
+}
+
 /// The first node with a non-finite component.
 pub(crate) fn first_non_finite(x: &[f64], y: &[f64], z: &[f64]) -> Option<usize> {
     x.par_iter()

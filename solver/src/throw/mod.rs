@@ -1,7 +1,12 @@
 //! A throw: one ball followed from its first impact through every skip and flight until it
 //! sinks, rolls or stops skipping.
 //!
-//! # Model
+//! Two models: the reduced-order one below ([`throw_with_closure`]; [`throw`] for a scenario
+//! of `model = "rom"`), and the coupled one ([`cel`]; [`throw`] for `model = "cel"`), whose
+//! impacts are CEL runs and whose deformable ball flies between them with its vibration and
+//! viscoelastic memory. Both give the same [`ThrowReport`].
+//!
+//! # Model (ROM)
 //! * **Impacts**: each impact is one run of the scenario's impact model (the ROM; the
 //!   scenario's `model` is set to `rom`) with `impact.v0`, `impact.beta` and `impact.spin`
 //!   those of the landing, in undisturbed water: the waves and the cavity of earlier impacts
@@ -38,6 +43,7 @@ use crate::rom::RomClosure;
 use crate::run::{RunControl, RunError, RunReport};
 use crate::scenario::{ModelKind, Scenario};
 
+pub mod cel;
 pub mod study;
 mod svg;
 
@@ -185,6 +191,19 @@ pub struct Skip {
     pub vibration_dropped: f64,
     /// Distance from this impact's first contact to the next one's (m); `None` for the last.
     pub spacing: Option<f64>,
+    /// Deformation energy the ball brings into this impact (J): strain + hourglass energy plus
+    /// the kinetic energy of its motion relative to the mean rigid motion,
+    /// E_k - 1/2 M |v_c|^2 - 1/2 omega . L. Zero for the ROM (each impact starts undeformed)
+    /// and for the first impact.
+    #[serde(default)]
+    pub landing_deformation: f64,
+    /// Energy the penalty interface absorbed in this impact (J); 0 for the ROM and cut cells.
+    #[serde(default)]
+    pub interface_work: f64,
+    /// Viscous dissipation in the flight after this impact (J); 0 for the ROM (a rigid flight)
+    /// and for the last impact.
+    #[serde(default)]
+    pub flight_dissipation: f64,
 }
 
 /// A throw's result.
@@ -218,9 +237,16 @@ pub struct ThrowReport {
     pub vibration_dropped: f64,
     /// Work done against air drag (J).
     pub air_drag_work: f64,
+    /// Sum of the energy the penalty interface absorbed in the impacts (J); 0 for the ROM.
+    #[serde(default)]
+    pub interface_work: f64,
+    /// Sum of the viscous dissipation in the flights (J); 0 for the ROM.
+    #[serde(default)]
+    pub flight_dissipation: f64,
     /// |E_0 - E_end - losses| / E_0 (-): the impacts' own integration error included.
     pub balance_error: f64,
-    /// Sum of the impacts' own energy residuals, each impact's ROM energy error (J).
+    /// Sum of the impacts' own energy residuals, each impact's energy error (J): the ROM's
+    /// RK4 residual, or the CEL's coupled balance (sphere + water + interface).
     pub impact_energy_error: f64,
     /// The centre's path (s, m, m): time, downrange x, height y.
     pub trajectory: Vec<[f64; 3]>,
@@ -234,11 +260,11 @@ impl ThrowReport {
         let mut out = String::from(
             "index,time_s,x_m,x_contact_m,impact_speed_m_s,impact_angle_deg,impact_spin_rad_s,outcome,\
              exit_speed_m_s,exit_angle_deg,collision_time_s,energy_ratio,water_energy_J,dissipation_J,\
-             vibration_dropped_J,spacing_m\n",
+             vibration_dropped_J,spacing_m,landing_deformation_J,interface_work_J,flight_dissipation_J\n",
         );
         for s in &self.impacts {
             out.push_str(&format!(
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
                 s.index,
                 s.time,
                 s.x,
@@ -255,6 +281,9 @@ impl ThrowReport {
                 s.dissipation,
                 s.vibration_dropped,
                 s.spacing.map_or(String::new(), |v| v.to_string()),
+                s.landing_deformation,
+                s.interface_work,
+                s.flight_dissipation,
             ));
         }
         out
@@ -271,8 +300,17 @@ struct Flight {
     vy: f64,
 }
 
-/// Follows a throw with the default ROM closure.
+/// Follows a throw with the scenario's model: the CEL ([`cel::throw_cel`]) for
+/// `model = "cel"`, otherwise the ROM with its default closure.
 pub fn throw(scenario: &Scenario, spec: &ThrowSpec, control: &RunControl) -> Result<ThrowReport, RunError> {
+    match scenario.model {
+        ModelKind::Cel => cel::throw_cel(scenario, spec, control),
+        ModelKind::Rom => throw_with_closure(scenario, &RomClosure::default(), spec, control),
+    }
+}
+
+/// Follows a throw with the ROM and its default closure, whatever the scenario's model.
+pub fn throw_rom(scenario: &Scenario, spec: &ThrowSpec, control: &RunControl) -> Result<ThrowReport, RunError> {
     throw_with_closure(scenario, &RomClosure::default(), spec, control)
 }
 
@@ -347,6 +385,9 @@ pub fn throw_with_closure(
             dissipation: series.viscous_dissipation[last],
             vibration_dropped: 0.0,
             spacing: None,
+            landing_deformation: 0.0,
+            interface_work: 0.0,
+            flight_dissipation: 0.0,
         });
         let state = Flight {
             t: t0 + series.time[last],
@@ -408,6 +449,8 @@ pub fn throw_with_closure(
         dissipation,
         vibration_dropped: dropped,
         air_drag_work: drag_work,
+        interface_work: 0.0,
+        flight_dissipation: 0.0,
         balance_error,
         impact_energy_error: impact_errors,
         impacts,
