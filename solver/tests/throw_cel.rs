@@ -131,3 +131,67 @@ fn energy_books_close_over_a_cel_throw() {
     let json = serde_json::to_string(&t).unwrap();
     assert!(json.contains("landing_deformation"));
 }
+
+/// The seed's ball at its best ROM throw (40 m/s, 1 deg, air drag C_d 0.47) with the CEL at
+/// 6 mm, c = 400 m/s, penalty coupling (`data/scenarios/seed-throw-cel-6mm.toml`), three
+/// impacts, printed beside the ROM throw of the same V0 and beta (docs/guide/ball-designs.md).
+/// The books close to the impacts' own balance errors (1e-3 of E_0) and the first impact
+/// skips, as the ROM's. Slow (tens of minutes on two cores): `--ignored`.
+#[test]
+#[ignore]
+fn seed_best_throw_with_the_cel_beside_the_rom() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/scenarios/seed-throw-cel-6mm.toml");
+    let s = Scenario::from_toml_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let spec = ThrowSpec {
+        max_skips: 3,
+        air_drag: Some(ricochet_solver::throw::AirDrag::default()),
+        ..ThrowSpec::default()
+    };
+    let cel = throw(&s, &spec, &RunControl::default()).unwrap();
+    let mut rom_s = s.clone();
+    rom_s.model = ModelKind::Rom;
+    let rom = throw(&rom_s, &spec, &RunControl::default()).unwrap();
+    println!(
+        "| skip | model | x (m) | speed (m/s) | angle (deg) | exit (m/s) | exit (deg) | t_c (ms) | ER | ringing at landing (J) |"
+    );
+    for k in 0..3 {
+        for (name, t) in [("ROM", &rom), ("CEL", &cel)] {
+            if let Some(i) = t.impacts.get(k) {
+                println!(
+                    "| {} | {name} | {:.3} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.4} | {:.3} |",
+                    i.index,
+                    i.x_contact,
+                    i.impact_speed,
+                    i.impact_angle,
+                    i.exit_speed,
+                    i.exit_angle,
+                    1e3 * i.collision_time,
+                    i.energy_ratio,
+                    i.landing_deformation
+                );
+            }
+        }
+    }
+    let books = cel.final_energy
+        + cel.water_energy
+        + cel.interface_work
+        + cel.dissipation
+        + cel.flight_dissipation
+        + cel.air_drag_work;
+    let residual = cel.initial_energy - books;
+    println!(
+        "CEL: {} skips over {:.3} m, ends {:?}, energy left {:.3}, balance {:.2e} (impacts' own {:.3e} J, residual {:.3e} J), \
+         wall {:.0} s of which flights {:.0} s",
+        cel.skip_count,
+        cel.range,
+        cel.end,
+        cel.energy_left,
+        cel.balance_error,
+        cel.impact_energy_error,
+        residual,
+        cel.wall_time,
+        cel.flight_wall_time
+    );
+    assert_eq!(cel.impacts[0].outcome, rom.impacts[0].outcome);
+    assert!((residual + cel.impact_energy_error).abs() < 1e-3 * cel.initial_energy);
+}

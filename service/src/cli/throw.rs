@@ -134,8 +134,9 @@ pub fn table(r: &ThrowReport) -> String {
         r.air_drag_work,
         if r.scenario.model == ricochet_solver::scenario::ModelKind::Cel {
             format!(
-                "  interface {:.3} J  dissipated in flight {:.3} J  CEL balance residuals {:.3} J",
-                r.interface_work, r.flight_dissipation, r.impact_energy_error
+                "  interface {:.3} J  dissipated in flight {:.3} J  CEL balance residuals {:.3} J  \
+                 flights {:.1} s of the wall time",
+                r.interface_work, r.flight_dissipation, r.impact_energy_error, r.flight_wall_time
             )
         } else {
             String::new()

@@ -245,6 +245,7 @@ pub fn throw_cel(scenario: &Scenario, spec: &ThrowSpec, control: &RunControl) ->
     let mut landing_deformation = 0.0;
     let (mut water, mut interface, mut dissipation, mut flight_dissipation, mut drag_work) = (0.0, 0.0, 0.0, 0.0, 0.0);
     let mut impact_errors = 0.0;
+    let mut flight_wall_time = 0.0;
     let mut initial_energy = None;
     let mut final_energy;
     let end = loop {
@@ -318,7 +319,9 @@ pub fn throw_cel(scenario: &Scenario, spec: &ThrowSpec, control: &RunControl) ->
             let mass = mirror * solid.mass();
             0.5 * d.air_density * d.drag_coefficient * std::f64::consts::PI * radius * radius / mass
         });
+        let flight_started = std::time::Instant::now();
         let flight = fly_solid(&mut solid, clearance, k, t_exit, x0 - start_x, &mut trajectory)?;
+        flight_wall_time += flight_started.elapsed().as_secs_f64();
         let landed = solid.energy_snapshot();
         let d_flight = mirror * (landed.dissipation - exit.dissipation);
         flight_dissipation += d_flight;
@@ -373,6 +376,7 @@ pub fn throw_cel(scenario: &Scenario, spec: &ThrowSpec, control: &RunControl) ->
         impacts,
         trajectory,
         wall_time: started.elapsed().as_secs_f64(),
+        flight_wall_time,
     })
 }
 

@@ -252,6 +252,10 @@ pub struct ThrowReport {
     pub trajectory: Vec<[f64; 3]>,
     /// Wall-clock time (s).
     pub wall_time: f64,
+    /// Wall-clock time of the flights (s): the CEL throw's FE free flights; 0 for the ROM
+    /// (its flights are a parabola or an RK4 of the centre, counted in `wall_time`).
+    #[serde(default)]
+    pub flight_wall_time: f64,
 }
 
 impl ThrowReport {
@@ -456,6 +460,7 @@ pub fn throw_with_closure(
         impacts,
         trajectory,
         wall_time: started.elapsed().as_secs_f64(),
+        flight_wall_time: 0.0,
     })
 }
 
