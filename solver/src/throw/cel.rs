@@ -17,12 +17,17 @@
 //!   rising, out of contact, its lowest point half a radius above the surface and able to
 //!   clear the observation time: [`crate::metrics::settled_outcome_for`]); the water is then
 //!   dropped and the same FE ball flies on (the leapfrog goes on unbroken).
-//! * **Flight**: the FE model alone, M a = f_int(x) + M g + f_drag, stepped at its stable step
-//!   with no fluid grid ([`fly_solid`]), with the ROM throw's optional quadratic drag on the
-//!   centre, f_drag = -1/2 rho_air C_d pi R^2 |v_c| v_c spread over the nodes in proportion to
-//!   their mass (a uniform acceleration: it moves the centre and leaves the vibration alone),
-//!   until the lowest surface point comes down to `impact.clearance` (the first step that ends
-//!   at or below it while the centre descends).
+//! * **Flight**: the FE model alone, M a = f_int(x) + M g + f_drag, with no fluid grid
+//!   ([`fly_solid`]), with the ROM throw's optional quadratic drag on the centre,
+//!   f_drag = -1/2 rho_air C_d pi R^2 |v_c| v_c, spread over the nodes in proportion to their
+//!   mass (a uniform acceleration: it moves the centre and leaves the vibration alone), until
+//!   the lowest surface point comes down to `impact.clearance` (the first step that ends at or
+//!   below it while the centre descends). The step is held: dt = 0.8 dt_stable when set, cut
+//!   to 0.8 dt_stable as soon as the stable step falls below it, and raised every 1000 steps
+//!   to 0.8 of that window's smallest stable step if that is larger ([`FLIGHT_STEP_FRACTION`],
+//!   [`FLIGHT_STEP_WINDOW`]). The leapfrog keeps a vibration's energy only at a constant
+//!   step; a step re-set to the stable one at every step (which moves with the ringing) loses
+//!   energy steadily.
 //! * **End**: as the ROM throw ([`super::ThrowEnd`]); landing speed and angle are those of
 //!   the centre of mass.
 //!
@@ -48,8 +53,8 @@ use crate::scenario::{ModelKind, Scenario, ScenarioError};
 
 use super::{AirDrag, Skip, ThrowEnd, ThrowReport, ThrowSpec};
 
-/// The flight's step over the solid's stable step when it is set (-): the step is then kept
-/// until the stable step falls below it (module docs of [`fly_solid`]).
+/// The flight's step over the solid's stable step when it is set (-); the step is then held
+/// (module docs, **Flight**).
 pub const FLIGHT_STEP_FRACTION: f64 = 0.8;
 /// Steps of the window over which the flight's step may grow again (-).
 pub const FLIGHT_STEP_WINDOW: u64 = 1000;
@@ -72,7 +77,7 @@ pub struct FeFlight {
 }
 
 /// Flies the FE ball `solid` under gravity (and drag of `k` = 1/2 rho_air C_d pi R^2 / M,
-/// 1/m; 0 without) at its stable step until its lowest surface point is at or below `y_land`
+/// 1/m; 0 without) at the held step of the module docs until its lowest surface point is at or below `y_land`
 /// (m) while its centre descends (module docs). Appends the centre's path every
 /// [`FLIGHT_PATH_INTERVAL`] to `path` as (t_offset + t, x + x_offset, y); the path is
 /// reserved before the loop, which then allocates nothing.
@@ -93,7 +98,7 @@ pub fn fly_solid(
     let drop = c[1] - m0.surface_min[1];
     let disc = (v[1] * v[1] + 2.0 * g * (c[1] - drop - y_land).max(0.0)).max(0.0);
     let predicted = if g > 0.0 { (v[1] + disc.sqrt()) / g } else { 1.0 };
-    path.reserve((predicted / FLIGHT_PATH_INTERVAL) as usize + 4);
+    path.reserve((1.5 * predicted / FLIGHT_PATH_INTERVAL) as usize + 16);
     // The nodal masses, copied once: the loop sets forces while it reads them.
     let masses: Vec<f64> = if k > 0.0 {
         solid.nodal_masses().to_vec()
