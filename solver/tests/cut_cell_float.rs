@@ -9,9 +9,9 @@
 //! equilibrium: the waterplane narrows with depth), so a dashpot of [`HEAVE_DAMPING`] on the
 //! sphere's velocity, which holds no force at rest, damps it.
 //!
-//! Resolution (CI): R = 25.4 mm, cells and elements of R/4 (6.35 mm): s = 0.5 and 0.9 each
-//! within 0.1 % of R. R/6 is the ignored finer check, which must not be worse than R/4 by
-//! more than 1 % of R (not met yet at s = 0.9: 4.3 % of R).
+//! Resolution (CI): R = 25.4 mm, cells and elements of R/4 (6.35 mm): s = 0.5 within 0.1 %
+//! and s = 0.9 within 1.5 % of R. R/6 is the ignored finer check, which must not be worse
+//! than R/4 by more than 1 % of R (not met yet at s = 0.5: 2.3 % of R).
 use ricochet_solver::scenario::CouplingKind;
 use ricochet_solver::validation::float::{FloatSetup, Floating, Stencil, float};
 
@@ -59,7 +59,7 @@ fn cut_cell_floats_settle_at_the_archimedes_draft() {
 }
 
 #[test]
-#[ignore = "target not met yet: at R/6 (minutes in release) both floats are within 5 % of R, but s = 0.9 sits 4.3 % of R deep against 0.1 % at R/4 (docs/model/cut-cell.md)"]
+#[ignore = "target not met yet: at R/6 (minutes in release) both floats are within 5 % of R (s = 0.5: 2.3 %, s = 0.9: 0.2 %), but s = 0.5 does not improve on R/4's 0.1 % (docs/model/cut-cell.md)"]
 fn cut_cell_floats_converge() {
     let coarse = floats(4.0);
     let fine = floats(6.0);
