@@ -6,9 +6,13 @@
 //! forward run whose inputs match a stored result (the same impact under the same candidate
 //! parameters, in this diagnosis or an earlier one) is reused rather than rerun.
 //!
+//! Each scenario is queued as run ([`Scenario::effective`]: the candidate's extensions
+//! applied), so a stored result is reused whichever extensions reach the same run (a
+//! diagnosis on a cut-cell base reuses the cut-cell runs of one on a penalty base with the
+//! `cut_cell_coupling` switch, and its `penalty_coupling` switch the other's baseline).
 //! A batch's scenarios differ, within one template, only in the per-case keys (`impact.v0`,
-//! `impact.beta`, `sphere.shear_modulus`, `sphere.rigid`); everything else (model, the
-//! candidate's extensions, sampling) is the sweep's `scenario` table. The summary of a case is
+//! `impact.beta`, `sphere.shear_modulus`, `sphere.rigid`); everything else (model, material,
+//! coupling, sampling) is the sweep's `scenario` table. The summary of a case is
 //! read back from the stored result (`time_series.summary`, the solver's full
 //! [`Summary`]), so the diagnosis sees exactly what a local run would give.
 use std::collections::BTreeMap;
@@ -70,6 +74,7 @@ impl<S: Store> QueueForward<S> {
     }
 
     async fn run_async(&self, scenarios: &[Scenario]) -> Result<Vec<Result<Summary, SolverRunError>>, String> {
+        let scenarios: Vec<Scenario> = scenarios.iter().map(Scenario::effective).collect();
         // Group by template (the scenario without its per-case keys), keeping batch order.
         let mut groups: BTreeMap<String, (Map<String, Value>, Vec<usize>)> = BTreeMap::new();
         for (k, s) in scenarios.iter().enumerate() {
@@ -198,5 +203,63 @@ impl<S: Store> ForwardModel for QueueForward<S> {
                 })
                 .collect(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lease::QueuePolicy;
+    use crate::store::SqliteStore;
+    use crate::worker::{WorkerConfig, WorkerPool};
+    use ricochet_solver::scenario::{Extension, Friction, ModelKind};
+
+    /// Scenarios are queued as run: a base with friction and a frictionless base with the
+    /// `interface_friction` extension are one stored run, so the second batch reuses the
+    /// first's result (and gets the same summary), while a different run is computed.
+    #[test]
+    fn the_same_run_through_an_extension_reuses_the_stored_result() {
+        let runtime = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(2)
+            .enable_all()
+            .build()
+            .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let url = format!("sqlite://{}", dir.path().join("q.db").display());
+        let store = runtime
+            .block_on(SqliteStore::open(&url, QueuePolicy::default()))
+            .unwrap();
+        let models = Arc::new(ModelRegistry::standard());
+        let pool = {
+            let _guard = runtime.enter();
+            WorkerPool::start(
+                store.clone(),
+                models.clone(),
+                WorkerConfig::new(1, Duration::from_secs(30)),
+            )
+        };
+        let forward = QueueForward::new(store.clone(), runtime.handle().clone(), models, "test").waking(pool.waker());
+        let plain = Scenario {
+            model: ModelKind::Rom,
+            ..Default::default()
+        };
+        let mut rough = plain.clone();
+        rough.coupling.friction = Friction::Coulomb { mu: 0.3 };
+        let mut switched = plain.clone();
+        switched.extensions = vec![Extension::InterfaceFriction { mu: 0.3 }];
+
+        let first = forward.run_batch(std::slice::from_ref(&rough));
+        let second = forward.run_batch(&[switched, plain]);
+        runtime.block_on(pool.shutdown());
+        let first = first[0].as_ref().expect("the first run");
+        assert_eq!(second[0].as_ref().expect("the reused run"), first);
+        assert_ne!(second[1].as_ref().expect("the frictionless run"), first);
+        let mut sweeps = runtime.block_on(store.list_sweeps()).unwrap();
+        sweeps.sort_by_key(|s| s.id);
+        let reused: Vec<u64> = sweeps.iter().map(|s| s.reused).collect();
+        // The first batch computes its run; of the second, the switched run is reused and
+        // the frictionless one computed (each batch one sweep per template).
+        assert_eq!(reused.iter().sum::<u64>(), 1, "{sweeps:?}");
+        assert_eq!(reused[0], 0, "{sweeps:?}");
     }
 }

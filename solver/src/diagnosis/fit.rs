@@ -89,6 +89,8 @@ pub fn search_space(name: &str, base: &Scenario) -> Vec<ParamSpace> {
         "compressibility" => vec![p("poisson_ratio", 0.40, 0.4995, base.sphere.poisson_ratio, false)],
         "impact_speed_bias" => vec![p("scale", 0.85, 1.15, 1.0, false)],
         "fluid_resolution" => vec![p("mesh_size", 0.0015, 0.012, base.tank.mesh_size, true)],
+        // Switches without parameters (k = 0).
+        "cut_cell_coupling" | "penalty_coupling" => Vec::new(),
         _ => Vec::new(),
     }
 }

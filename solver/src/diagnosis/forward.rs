@@ -43,11 +43,14 @@ impl ForwardModel for LocalForward {
     }
 }
 
-/// A [`ForwardModel`] that remembers every successful run by [`Scenario::input_hash`] (the
-/// SHA-256 of the canonical scenario JSON with the solver version), so an identical scenario
-/// asked for again, in the same batch or a later one, is not run again. Sound because every
-/// model is deterministic (bit-identical results for equal inputs). Failed runs are not
-/// remembered: they run again if asked again.
+/// A [`ForwardModel`] that remembers every successful run by the [`Scenario::input_hash`]
+/// (the SHA-256 of the canonical scenario JSON with the solver version) of the scenario as
+/// run, [`Scenario::effective`] (its extensions applied), so an identical run asked for
+/// again, in the same batch or a later one, is not run again, whichever extensions reach it
+/// (a penalty-coupled base with the `cut_cell_coupling` switch and a cut-cell base are one
+/// run). Sound because every model runs the effective scenario and is deterministic
+/// (bit-identical results for equal inputs). Failed runs are not remembered: they run again
+/// if asked again.
 #[derive(Debug, Default)]
 pub struct CachedForward<M> {
     inner: M,
@@ -90,7 +93,7 @@ impl<M: ForwardModel> ForwardModel for CachedForward<M> {
 
     fn run_batch(&self, scenarios: &[Scenario]) -> Vec<Result<Summary, RunError>> {
         self.requested.fetch_add(scenarios.len(), Ordering::Relaxed);
-        let keys: Vec<String> = scenarios.iter().map(Scenario::input_hash).collect();
+        let keys: Vec<String> = scenarios.iter().map(|s| s.effective().input_hash()).collect();
         // The distinct scenarios not in the cache, each once.
         let mut missing: Vec<usize> = Vec::new();
         {

@@ -90,11 +90,14 @@ pub struct DiagnoseOptions {
 
 impl DiagnoseOptions {
     /// Defaults for a model: every extension it implements (the ROM has no fluid grid, so
-    /// `fluid_resolution` and `cut_cell_coupling` are CEL-only candidates).
+    /// `fluid_resolution` and the coupling switches `cut_cell_coupling` and `penalty_coupling`
+    /// are CEL-only candidates).
     pub fn for_model(model: ModelKind) -> Self {
         let candidates = Extension::NAMES
             .iter()
-            .filter(|n| model == ModelKind::Cel || !matches!(**n, "fluid_resolution" | "cut_cell_coupling"))
+            .filter(|n| {
+                model == ModelKind::Cel || !matches!(**n, "fluid_resolution" | "cut_cell_coupling" | "penalty_coupling")
+            })
             .map(|n| n.to_string())
             .collect();
         let fd_step = if model == ModelKind::Cel { CEL_FD_STEP } else { FD_STEP };

@@ -326,6 +326,37 @@ fn cached_forward_runs_each_distinct_scenario_once() {
     assert_eq!(second[3].as_ref().unwrap(), first[3].as_ref().unwrap());
 }
 
+/// The cache keys a scenario by the run it stands for (its extensions applied): a coupling
+/// reached through a switch on the other coupling's base is the same run as that coupling's
+/// base, and different runs stay apart.
+#[test]
+fn cached_forward_keys_by_the_scenario_as_run() {
+    use crate::scenario::CouplingKind;
+    let with = |kind: CouplingKind, ext: &[Extension]| {
+        let mut s = Scenario::default();
+        s.coupling.kind = kind;
+        s.extensions = ext.to_vec();
+        s
+    };
+    let batch = vec![
+        with(CouplingKind::CutCell, &[]),
+        with(CouplingKind::Penalty, &[Extension::CutCellCoupling]),
+        with(CouplingKind::Penalty, &[]),
+        with(CouplingKind::CutCell, &[Extension::PenaltyCoupling]),
+        with(CouplingKind::CutCell, &[Extension::InterfaceFriction { mu: 0.2 }]),
+    ];
+    let cached = CachedForward::new(Counting(Default::default()));
+    cached.run_batch(&batch);
+    // Cut cells, penalty, cut cells with friction.
+    assert_eq!((cached.requested(), cached.computed()), (5, 3));
+    // Later batches reuse them through either spelling.
+    cached.run_batch(&[
+        with(CouplingKind::Penalty, &[]),
+        with(CouplingKind::Penalty, &[Extension::CutCellCoupling]),
+    ]);
+    assert_eq!(cached.computed(), 3);
+}
+
 impl CachedForward<Counting> {
     fn inner_calls(&self) -> usize {
         self.inner().0.load(std::sync::atomic::Ordering::Relaxed)

@@ -54,6 +54,9 @@ pub enum Extension {
     /// The cut-cell coupling in place of the penalty coupling (frictionless); the CEL run
     /// only.
     CutCellCoupling,
+    /// The penalty coupling in place of the cut-cell coupling (the candidate of a diagnosis
+    /// whose baseline uses cut cells); the CEL run only.
+    PenaltyCoupling,
 }
 
 /// A malformed `NAME:param=value,...` string.
@@ -68,7 +71,7 @@ pub struct ExtensionParseError {
 
 impl Extension {
     /// All extension names, in a fixed order.
-    pub const NAMES: [&'static str; 7] = [
+    pub const NAMES: [&'static str; 8] = [
         "fast_relaxation",
         "strain_stiffening",
         "interface_friction",
@@ -76,6 +79,7 @@ impl Extension {
         "impact_speed_bias",
         "fluid_resolution",
         "cut_cell_coupling",
+        "penalty_coupling",
     ];
 
     /// The extension's name.
@@ -88,6 +92,7 @@ impl Extension {
             Self::ImpactSpeedBias { .. } => "impact_speed_bias",
             Self::FluidResolution { .. } => "fluid_resolution",
             Self::CutCellCoupling => "cut_cell_coupling",
+            Self::PenaltyCoupling => "penalty_coupling",
         }
     }
 
@@ -100,7 +105,7 @@ impl Extension {
             Self::Compressibility { poisson_ratio } => vec![("poisson_ratio", poisson_ratio)],
             Self::ImpactSpeedBias { scale } => vec![("scale", scale)],
             Self::FluidResolution { mesh_size } => vec![("mesh_size", mesh_size)],
-            Self::CutCellCoupling => Vec::new(),
+            Self::CutCellCoupling | Self::PenaltyCoupling => Vec::new(),
         }
     }
 
@@ -116,6 +121,7 @@ impl Extension {
             "impact_speed_bias" => Self::ImpactSpeedBias { scale: v(0)? },
             "fluid_resolution" => Self::FluidResolution { mesh_size: v(0)? },
             "cut_cell_coupling" => Self::CutCellCoupling,
+            "penalty_coupling" => Self::PenaltyCoupling,
             _ => return None,
         })
     }
@@ -176,7 +182,7 @@ impl Extension {
             }
             Self::ImpactSpeedBias { scale } => check_range(&format!("{n}.scale"), scale, 0.8, 1.2),
             Self::FluidResolution { mesh_size } => check_range(&format!("{n}.mesh_size"), mesh_size, 5e-4, 0.05),
-            Self::CutCellCoupling => Ok(()),
+            Self::CutCellCoupling | Self::PenaltyCoupling => Ok(()),
         }
     }
 
@@ -197,6 +203,7 @@ impl Extension {
             Self::ImpactSpeedBias { scale } => s.impact.v0 /= scale,
             Self::FluidResolution { mesh_size } => s.tank.mesh_size = mesh_size,
             Self::CutCellCoupling => s.coupling.kind = CouplingKind::CutCell,
+            Self::PenaltyCoupling => s.coupling.kind = CouplingKind::Penalty,
         }
     }
 }

@@ -115,6 +115,62 @@ fn extensions_parse_validate_and_apply() {
     assert_eq!(eff.sphere.law, LawSpec::Ogden { alpha: 4.0 });
 }
 
+/// The coupling switches: `cut_cell_coupling` and `penalty_coupling` parse without
+/// parameters, set the coupling kind (nothing else), and a switch on one coupling's base is
+/// the other coupling's base as run.
+#[test]
+fn coupling_switches_set_the_kind_both_ways() {
+    for (text, kind) in [
+        ("cut_cell_coupling", CouplingKind::CutCell),
+        ("penalty_coupling", CouplingKind::Penalty),
+    ] {
+        let e = Extension::parse(text).unwrap();
+        assert_eq!(e.name(), text);
+        assert!(e.parameters().is_empty());
+        assert_eq!(Extension::from_parameters(text, &[]), Some(e));
+        assert!(
+            Extension::parse(&format!("{text}:x=1"))
+                .unwrap_err()
+                .reason
+                .contains("has no parameter")
+        );
+        for from in [CouplingKind::Penalty, CouplingKind::CutCell] {
+            let mut s = Scenario::default();
+            s.coupling.kind = from;
+            let mut target = s.clone();
+            target.coupling.kind = kind;
+            s.extensions = vec![e];
+            assert_eq!(s.effective(), target, "{text} on {from:?}");
+        }
+    }
+    // The penalty switch on a cut-cell base runs the default (penalty) scenario: one input hash.
+    let mut cut = Scenario::default();
+    cut.coupling.kind = CouplingKind::CutCell;
+    cut.extensions = vec![Extension::PenaltyCoupling];
+    assert_eq!(cut.effective().input_hash(), Scenario::default().input_hash());
+    // In a scenario file.
+    let s = Scenario::from_toml_str("[coupling]\nkind = \"cut-cell\"\n\n[[extensions]]\nname = \"penalty_coupling\"\n")
+        .unwrap();
+    assert_eq!(s.extensions, vec![Extension::PenaltyCoupling]);
+    assert_eq!(s.effective().coupling.kind, CouplingKind::Penalty);
+    // The two base scenarios of the CEL diagnosis of the seed's outcomes differ only in the
+    // coupling: each one's switch runs the other (so a queue reuses one's runs in the other).
+    let penalty = Scenario::from_toml_str(include_str!("../../../sweeps/diagnosis/cel-penalty-6mm.toml")).unwrap();
+    let cut = Scenario::from_toml_str(include_str!("../../../sweeps/diagnosis/cel-cut-6mm.toml")).unwrap();
+    assert_eq!(
+        (penalty.model, penalty.water.sound_speed, penalty.duration),
+        (ModelKind::Cel, 400.0, 0.035)
+    );
+    assert_eq!(penalty.coupling.kind, CouplingKind::Penalty);
+    assert_eq!(cut.coupling.kind, CouplingKind::CutCell);
+    let mut switched = penalty.clone();
+    switched.extensions = vec![Extension::CutCellCoupling];
+    assert_eq!(switched.effective().input_hash(), cut.input_hash());
+    let mut back = cut.clone();
+    back.extensions = vec![Extension::PenaltyCoupling];
+    assert_eq!(back.effective().input_hash(), penalty.input_hash());
+}
+
 /// `outputs.outcome_observation_delay`: default 10 ms (also for a file without it), in the
 /// input hash, round-trips, and a non-positive value is rejected naming the field.
 #[test]
