@@ -74,10 +74,22 @@ impl<S: Store> QueueForward<S> {
     }
 
     async fn run_async(&self, scenarios: &[Scenario]) -> Result<Vec<Result<Summary, SolverRunError>>, String> {
+        let mut out: Vec<Option<Result<Summary, SolverRunError>>> = (0..scenarios.len()).map(|_| None).collect();
+        // A scenario the solver rejects fails alone, with the solver's words, as a local run
+        // does (a sweep with one invalid case would be rejected whole, failing every run of the
+        // batch: a sigma point one V0 uncertainty above a scenario's speed limit, say).
+        for (k, s) in scenarios.iter().enumerate() {
+            if let Err(e) = s.validate().and_then(|()| s.effective().validate()) {
+                out[k] = Some(Err(SolverRunError::Scenario(e)));
+            }
+        }
         let scenarios: Vec<Scenario> = scenarios.iter().map(Scenario::effective).collect();
         // Group by template (the scenario without its per-case keys), keeping batch order.
         let mut groups: BTreeMap<String, (Map<String, Value>, Vec<usize>)> = BTreeMap::new();
         for (k, s) in scenarios.iter().enumerate() {
+            if out[k].is_some() {
+                continue;
+            }
             let template = template_of(s)?;
             let key = sweep::canonical_json(&Value::Object(template.clone()));
             groups.entry(key).or_insert_with(|| (template, Vec::new())).1.push(k);
@@ -116,7 +128,6 @@ impl<S: Store> QueueForward<S> {
         if let Some(w) = &self.waker {
             w.notify_waiters();
         }
-        let mut out: Vec<Option<Result<Summary, SolverRunError>>> = (0..scenarios.len()).map(|_| None).collect();
         for (id, members) in sweeps {
             loop {
                 let s = self.store.sweep(id).await.map_err(|e| e.to_string())?;
@@ -248,9 +259,20 @@ mod tests {
         let mut switched = plain.clone();
         switched.extensions = vec![Extension::InterfaceFriction { mu: 0.3 }];
 
+        // Beyond the water's speed limit (Mach 0.1): the solver rejects it.
+        let mut too_fast = plain.clone();
+        too_fast.water.sound_speed = 400.0;
+        too_fast.impact.v0 = 40.5;
+
         let first = forward.run_batch(std::slice::from_ref(&rough));
-        let second = forward.run_batch(&[switched, plain]);
+        let mut second = forward.run_batch(&[switched, too_fast.clone(), plain]);
         runtime.block_on(pool.shutdown());
+        // The invalid scenario fails alone, as a local run does; the others run.
+        let local = ricochet_solver::run::run(&too_fast, &Default::default())
+            .unwrap_err()
+            .to_string();
+        let err = second.remove(1).unwrap_err().to_string();
+        assert!(err.contains("sound_speed") && err == local, "{err} vs {local}");
         let first = first[0].as_ref().expect("the first run");
         assert_eq!(second[0].as_ref().expect("the reused run"), first);
         assert_ne!(second[1].as_ref().expect("the frictionless run"), first);

@@ -186,6 +186,18 @@ pub fn run(args: DiagnoseArgs) -> anyhow::Result<()> {
             );
         }
     }
+    let failed: Vec<String> = d
+        .conditions
+        .iter()
+        .filter(|c| c.failed_points > 0)
+        .map(|c| format!("line {} ({})", c.line, c.failed_points))
+        .collect();
+    if !failed.is_empty() {
+        println!(
+            "sigma points the model could not run (left out of the condition errors): {}",
+            failed.join(", ")
+        );
+    }
     if d.outliers.is_empty() {
         println!("outliers: none");
     } else {

@@ -45,8 +45,12 @@ pub struct ConditionSensitivity {
     /// Variance added to each observable by the condition errors (observable's unit
     /// squared), in [`Observable::ALL`] order.
     pub variance: [f64; 5],
-    /// Share of the sigma points whose outcome differs from the centre's (0 to 1).
+    /// Share of the sigma points whose outcome differs from the centre's (0 to 1), among
+    /// those the model ran.
     pub outcome_flips: f64,
+    /// Sigma points the model could not run (outside the scenario's validity, say); their
+    /// side is left out.
+    pub failed_points: usize,
 }
 
 impl ConditionSensitivity {
@@ -95,15 +99,20 @@ pub fn condition_sensitivities(
             line: m.line,
             variance: [0.0; 5],
             outcome_flips: 0.0,
+            failed_points: 0,
         })
         .collect();
     let mut points = vec![0usize; impacts.len()];
     let mut flips = vec![0usize; impacts.len()];
     for (&k, r) in owners.iter().zip(&results) {
-        points[k] += 1;
-        let (Some(c), Ok(s)) = (&centre[k], r) else {
+        let Ok(s) = r else {
+            out[k].failed_points += 1;
             continue;
         };
+        let Some(c) = &centre[k] else {
+            continue;
+        };
+        points[k] += 1;
         if s.outcome != c.outcome {
             flips[k] += 1;
         }

@@ -28,7 +28,8 @@ pub fn write_report(diagnosis: &Diagnosis, data: &MeasuredData, dir: &Path) -> s
         data,
         &diagnosis.chosen_predictions,
     )?;
-    for c in &diagnosis.candidates {
+    // A switch without parameters (a coupling, say) has one point: no profile to draw.
+    for c in diagnosis.candidates.iter().filter(|c| !c.space.is_empty()) {
         profile_plot(&dir.join(format!("profile-{}.svg", c.name)), diagnosis, c)?;
     }
     Ok(())
@@ -275,12 +276,29 @@ fn markdown(d: &Diagnosis, data: &MeasuredData) -> String {
             format!("lines {}", near.join(", "))
         }
     );
+    let failed: Vec<String> = d
+        .conditions
+        .iter()
+        .filter(|c| c.failed_points > 0)
+        .map(|c| format!("line {} ({})", c.line, c.failed_points))
+        .collect();
+    if !failed.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nSigma points the model could not run, left out of the condition errors (line, points): {}.",
+            failed.join(", ")
+        );
+    }
     let _ = writeln!(
         s,
         "\nLikelihood profiles: {}.",
         d.candidates
             .iter()
-            .map(|c| format!("`profile-{}.svg`", c.name))
+            .map(|c| if c.space.is_empty() {
+                format!("none for `{}` (a switch without parameters)", c.name)
+            } else {
+                format!("`profile-{}.svg`", c.name)
+            })
             .collect::<Vec<_>>()
             .join(", ")
     );

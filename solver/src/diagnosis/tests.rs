@@ -191,6 +191,27 @@ fn condition_errors_propagate_sensitivities() {
     assert!((eff[0].get(Observable::ExitSpeed).unwrap().sigma - (0.25_f64 + 0.16).sqrt()).abs() < 1e-9);
     assert!((eff[0].outcome_sigma - 0.05).abs() < 1e-15);
     assert!(eff[1].outcome_sigma > 0.1, "{}", eff[1].outcome_sigma);
+    assert_eq!((terms[0].failed_points, terms[1].failed_points), (0, 0));
+}
+
+/// A sigma point the model cannot run (here above 35 m/s) is counted as failed and left out:
+/// its side adds no variance and does not count in the share of flipped outcomes.
+#[test]
+fn failed_sigma_points_are_counted_and_left_out() {
+    let base = Scenario::default();
+    // beta = 5 deg is at the closed form's sink threshold (exit angle 0: the centre sinks):
+    // beta + 1 is transitional, beta - 1 and V0 - 1 sink; V0 + 1 = 35.5 m/s fails.
+    let text = "v0,beta,v0_sigma,beta_sigma,outcome\n34.5,5.0,1,1,transitional\n";
+    let data = MeasuredData::from_csv_str(text, "t.csv").unwrap();
+    let impacts: Vec<&MeasuredImpact> = data.impacts.iter().collect();
+    let model = Counting(Default::default());
+    let centre = predict(&model, &base, &impacts, &[]);
+    let mut runs = 0;
+    let terms = condition_sensitivities(&model, &base, &[], &impacts, &centre, &mut runs);
+    assert_eq!(runs, 4);
+    assert_eq!(terms[0].failed_points, 1, "{:?}", terms[0]);
+    // One flip among the three points run.
+    assert!((terms[0].outcome_flips - 1.0 / 3.0).abs() < 1e-12, "{:?}", terms[0]);
 }
 
 /// The Student-t law: pseudo-residuals square to rho, small residuals are nearly Gaussian,
@@ -355,6 +376,29 @@ fn cached_forward_keys_by_the_scenario_as_run() {
         with(CouplingKind::Penalty, &[Extension::CutCellCoupling]),
     ]);
     assert_eq!(cached.computed(), 3);
+}
+
+/// A switch without parameters is scored with k = 0 and gets no profile plot in the report
+/// (one point), which says so; a fitted candidate gets its profile.
+#[test]
+fn a_switch_is_scored_and_reported_without_a_profile() {
+    let base = Scenario::default();
+    let mut opts = DiagnoseOptions::for_model(crate::scenario::ModelKind::Cel);
+    opts.candidates = vec!["cut_cell_coupling".into(), "interface_friction".into()];
+    opts.max_causes = 1;
+    let data = data_with(&[], 3);
+    let d = diagnose(&ClosedForm, &base, &data, &opts).unwrap();
+    let switch = d.candidates.iter().find(|c| c.name == "cut_cell_coupling").unwrap();
+    // The closed form ignores the coupling: the switch is the baseline, with k = 0.
+    assert_eq!(switch.score.parameters, 0);
+    assert!(switch.delta_bic.abs() < 1e-9, "{}", switch.delta_bic);
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("report");
+    write_report(&d, &data, &dir).unwrap();
+    assert!(dir.join("profile-interface_friction.svg").exists());
+    assert!(!dir.join("profile-cut_cell_coupling.svg").exists());
+    let summary = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    assert!(summary.contains("none for `cut_cell_coupling` (a switch"), "{summary}");
 }
 
 impl CachedForward<Counting> {
