@@ -6,9 +6,13 @@
 //! forward run whose inputs match a stored result (the same impact under the same candidate
 //! parameters, in this diagnosis or an earlier one) is reused rather than rerun.
 //!
+//! Each scenario is queued as run ([`Scenario::effective`]: the candidate's extensions
+//! applied), so a stored result is reused whichever extensions reach the same run (a
+//! diagnosis on a cut-cell base reuses the cut-cell runs of one on a penalty base with the
+//! `cut_cell_coupling` switch, and its `penalty_coupling` switch the other's baseline).
 //! A batch's scenarios differ, within one template, only in the per-case keys (`impact.v0`,
-//! `impact.beta`, `sphere.shear_modulus`, `sphere.rigid`); everything else (model, the
-//! candidate's extensions, sampling) is the sweep's `scenario` table. The summary of a case is
+//! `impact.beta`, `sphere.shear_modulus`, `sphere.rigid`); everything else (model, material,
+//! coupling, sampling) is the sweep's `scenario` table. The summary of a case is
 //! read back from the stored result (`time_series.summary`, the solver's full
 //! [`Summary`]), so the diagnosis sees exactly what a local run would give.
 use std::collections::BTreeMap;
@@ -70,9 +74,22 @@ impl<S: Store> QueueForward<S> {
     }
 
     async fn run_async(&self, scenarios: &[Scenario]) -> Result<Vec<Result<Summary, SolverRunError>>, String> {
+        let mut out: Vec<Option<Result<Summary, SolverRunError>>> = (0..scenarios.len()).map(|_| None).collect();
+        // A scenario the solver rejects fails alone, with the solver's words, as a local run
+        // does (a sweep with one invalid case would be rejected whole, failing every run of the
+        // batch: a sigma point one V0 uncertainty above a scenario's speed limit, say).
+        for (k, s) in scenarios.iter().enumerate() {
+            if let Err(e) = s.validate().and_then(|()| s.effective().validate()) {
+                out[k] = Some(Err(SolverRunError::Scenario(e)));
+            }
+        }
+        let scenarios: Vec<Scenario> = scenarios.iter().map(Scenario::effective).collect();
         // Group by template (the scenario without its per-case keys), keeping batch order.
         let mut groups: BTreeMap<String, (Map<String, Value>, Vec<usize>)> = BTreeMap::new();
         for (k, s) in scenarios.iter().enumerate() {
+            if out[k].is_some() {
+                continue;
+            }
             let template = template_of(s)?;
             let key = sweep::canonical_json(&Value::Object(template.clone()));
             groups.entry(key).or_insert_with(|| (template, Vec::new())).1.push(k);
@@ -111,7 +128,6 @@ impl<S: Store> QueueForward<S> {
         if let Some(w) = &self.waker {
             w.notify_waiters();
         }
-        let mut out: Vec<Option<Result<Summary, SolverRunError>>> = (0..scenarios.len()).map(|_| None).collect();
         for (id, members) in sweeps {
             loop {
                 let s = self.store.sweep(id).await.map_err(|e| e.to_string())?;
@@ -198,5 +214,74 @@ impl<S: Store> ForwardModel for QueueForward<S> {
                 })
                 .collect(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lease::QueuePolicy;
+    use crate::store::SqliteStore;
+    use crate::worker::{WorkerConfig, WorkerPool};
+    use ricochet_solver::scenario::{Extension, Friction, ModelKind};
+
+    /// Scenarios are queued as run: a base with friction and a frictionless base with the
+    /// `interface_friction` extension are one stored run, so the second batch reuses the
+    /// first's result (and gets the same summary), while a different run is computed.
+    #[test]
+    fn the_same_run_through_an_extension_reuses_the_stored_result() {
+        let runtime = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(2)
+            .enable_all()
+            .build()
+            .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let url = format!("sqlite://{}", dir.path().join("q.db").display());
+        let store = runtime
+            .block_on(SqliteStore::open(&url, QueuePolicy::default()))
+            .unwrap();
+        let models = Arc::new(ModelRegistry::standard());
+        let pool = {
+            let _guard = runtime.enter();
+            WorkerPool::start(
+                store.clone(),
+                models.clone(),
+                WorkerConfig::new(1, Duration::from_secs(30)),
+            )
+        };
+        let forward = QueueForward::new(store.clone(), runtime.handle().clone(), models, "test").waking(pool.waker());
+        let plain = Scenario {
+            model: ModelKind::Rom,
+            ..Default::default()
+        };
+        let mut rough = plain.clone();
+        rough.coupling.friction = Friction::Coulomb { mu: 0.3 };
+        let mut switched = plain.clone();
+        switched.extensions = vec![Extension::InterfaceFriction { mu: 0.3 }];
+
+        // Beyond the water's speed limit (Mach 0.1): the solver rejects it.
+        let mut too_fast = plain.clone();
+        too_fast.water.sound_speed = 400.0;
+        too_fast.impact.v0 = 40.5;
+
+        let first = forward.run_batch(std::slice::from_ref(&rough));
+        let mut second = forward.run_batch(&[switched, too_fast.clone(), plain]);
+        runtime.block_on(pool.shutdown());
+        // The invalid scenario fails alone, as a local run does; the others run.
+        let local = ricochet_solver::run::run(&too_fast, &Default::default())
+            .unwrap_err()
+            .to_string();
+        let err = second.remove(1).unwrap_err().to_string();
+        assert!(err.contains("sound_speed") && err == local, "{err} vs {local}");
+        let first = first[0].as_ref().expect("the first run");
+        assert_eq!(second[0].as_ref().expect("the reused run"), first);
+        assert_ne!(second[1].as_ref().expect("the frictionless run"), first);
+        let mut sweeps = runtime.block_on(store.list_sweeps()).unwrap();
+        sweeps.sort_by_key(|s| s.id);
+        let reused: Vec<u64> = sweeps.iter().map(|s| s.reused).collect();
+        // The first batch computes its run; of the second, the switched run is reused and
+        // the frictionless one computed (each batch one sweep per template).
+        assert_eq!(reused.iter().sum::<u64>(), 1, "{sweeps:?}");
+        assert_eq!(reused[0], 0, "{sweeps:?}");
     }
 }
