@@ -256,7 +256,7 @@ fn hidden_effects_subset_null() {
 /// 6 draws per cause spread over its range (30), 6 null draws, 10 pairs: the right cause in
 /// at least 95 % of the single draws, none in the null draws, both of a pair in at least 80 %.
 #[test]
-#[ignore = "about an hour on 2 cores; run with --ignored --nocapture"]
+#[ignore = "target not met yet (about an hour on 2 cores): 17 of 30 single-cause draws pass every check against the 95 % bar, 9 of the misses on the held-out RMS (docs/guide/diagnosis-measured.md); nulls 6/6 and pairs 10/10 met"]
 fn hidden_effects_full() {
     const PER_CAUSE: usize = 6;
     let mut tally = Tally::default();
