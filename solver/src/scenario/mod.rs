@@ -29,11 +29,13 @@ use crate::material::{Elastomer, HyperelasticLaw, NeoHookean, Ogden, PronySeries
 /// results of the earlier closure are not reused either, and of the sphere's default element
 /// (`element-2`: selective-reduced with distortion control, [`crate::fem`]), so CEL results of
 /// the one-point element are not reused, and of the default coupling (`coupling-2`: the split
-/// stencil sampled a quarter cell inside, [`crate::coupling`]).
+/// stencil sampled a quarter cell inside, [`crate::coupling`]), and of the cut-cell coupling's
+/// rules (`cut-cell-2`: closed faces take their open neighbours' velocities, full merge groups
+/// mix hydrostatically, [`crate::fluid::SolidFractions`]).
 pub const SOLVER_VERSION: &str = concat!(
     "ricochet-solver ",
     env!("CARGO_PKG_VERSION"),
-    " metrics-2 rom-closure-2 element-2 coupling-2"
+    " metrics-2 rom-closure-2 element-2 coupling-2 cut-cell-2"
 );
 
 /// Which impact model runs the scenario.
