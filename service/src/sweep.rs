@@ -924,8 +924,9 @@ mod tests {
     }
 
     /// The input hashes of stored sweeps do not move: the seed's Table 7 cases hash as the
-    /// code before the design axes and throws did (the first case's hash, recorded from that
-    /// code), and a sweep without the new keys has none of them in its inputs.
+    /// code before the design axes and throws did (the hashes recorded from that code, then
+    /// carried to the solver version that names the cut-cell rules, which moves every hash on
+    /// purpose), and a sweep without the new keys has none of them in its inputs.
     #[test]
     fn hashes_of_sweeps_without_design_keys_are_unchanged() {
         let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../sweeps");
@@ -937,11 +938,11 @@ mod tests {
         .unwrap();
         assert_eq!(
             t7.cases[0].input_hash,
-            "106093af6c349c4c7ab822c43bb65386c5f3787ae36ede3b82061e2c1c790687"
+            "8f72b0c5880ac2b22bf63c6bba62d05d1b420ef49a0094e0a04eb5d1faf894e5"
         );
         assert_eq!(
             t7.cases[8].input_hash,
-            "550cabca061356201a6c1d56fa8496e4e0c6b753dc5c776eaf7475fcca8a6e99"
+            "4447481a1c1ae599b4013b9c9cb6aa3bd59100e05c9854521139bc91cd851db9"
         );
         for c in &t7.cases {
             assert!(
