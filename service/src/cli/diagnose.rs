@@ -186,12 +186,7 @@ pub fn run(args: DiagnoseArgs) -> anyhow::Result<()> {
             );
         }
     }
-    let failed: Vec<String> = d
-        .conditions
-        .iter()
-        .filter(|c| c.failed_points > 0)
-        .map(|c| format!("line {} ({})", c.line, c.failed_points))
-        .collect();
+    let failed = d.failed_sigma_points();
     if !failed.is_empty() {
         println!(
             "sigma points the model could not run (left out of the condition errors): {}",

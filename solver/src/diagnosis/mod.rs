@@ -282,6 +282,17 @@ pub struct Diagnosis {
     pub chosen_predictions: Vec<Option<crate::metrics::Summary>>,
 }
 
+impl Diagnosis {
+    /// The impacts with sigma points the model could not run, as `line L (count)`, in order.
+    pub fn failed_sigma_points(&self) -> Vec<String> {
+        self.conditions
+            .iter()
+            .filter(|c| c.failed_points > 0)
+            .map(|c| format!("line {} ({})", c.line, c.failed_points))
+            .collect()
+    }
+}
+
 /// Why a diagnosis could not run.
 #[derive(Debug, thiserror::Error)]
 pub enum DiagnoseError {

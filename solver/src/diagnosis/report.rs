@@ -276,12 +276,7 @@ fn markdown(d: &Diagnosis, data: &MeasuredData) -> String {
             format!("lines {}", near.join(", "))
         }
     );
-    let failed: Vec<String> = d
-        .conditions
-        .iter()
-        .filter(|c| c.failed_points > 0)
-        .map(|c| format!("line {} ({})", c.line, c.failed_points))
-        .collect();
+    let failed = d.failed_sigma_points();
     if !failed.is_empty() {
         let _ = writeln!(
             s,
